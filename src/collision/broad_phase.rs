@@ -1,0 +1,1 @@
+//! Broad phase (placeholder: being written).

@@ -1,0 +1,7 @@
+//! DilatedDEM: the discrete element method on dilated polyhedra for sea-ice loads.
+//!
+//! Units are SI (m, kg, s, N, Pa, rad), f64 throughout. The world frame has z up and the
+//! calm water surface at z = 0.
+
+pub mod collision;
+pub mod geometry;
