@@ -4,4 +4,11 @@
 //! calm water surface at z = 0.
 
 pub mod collision;
+pub mod contact;
+pub mod dynamics;
 pub mod geometry;
+pub mod step;
+pub mod world;
+
+pub use step::StepError;
+pub use world::{Contact, World, WorldError, WorldSettings, WorldState};

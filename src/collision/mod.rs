@@ -1,3 +1,7 @@
 //! Collision detection: broad phase and core-to-core closest features. Knows no force laws.
 
 pub mod broad_phase;
+pub mod contact_geometry;
+pub mod core_distance;
+
+pub use contact_geometry::{contact_geometry, BodyView, ContactGeometry, ContactMode, FacePatch, LinePatch, Patch};

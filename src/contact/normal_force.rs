@@ -1,0 +1,98 @@
+//! Normal contact force by mode (physics §5).
+//!
+//! Elastic laws, E* the effective modulus, δ the overlap:
+//! - point contacts (vertex–vertex, vertex–edge, vertex–face, edge–edge crossed):
+//!   Hertz F = (4/3) E* √R δ^{3/2} with the mode's Gaussian radius R (eqs. 11–18);
+//! - line contacts (edge–edge parallel, edge–face): Hertz line contact F = (π/4) E* L δ̄
+//!   (the Decision of physics §5), L the overlapping length, δ̄ its mean local overlap;
+//! - face–face: F = 2 E* β √(A/π) δ̄, β = 1.02 (eq. 25).
+//!
+//! Continuity (physics §4): each contact carries its point law, and, where the patch has one,
+//! a line law; the force is the larger of the two, so an edge that tilts off a face hands over
+//! from the line law to the vertex law without a jump (the line's overlapping length shrinks
+//! continuously to where the vertex law takes over). A line between two edges is capped by
+//! the crossed-cylinder law at their angle (a contact ellipse cannot be longer than the common
+//! length). Face–face blends linearly, by the patch's flatness s (1 for parallel faces, 0 when
+//! the far side stops overlapping), from the face law to the line law of the deepest patch
+//! edge, which is what the edge–face contact then gives.
+//!
+//! Damping: F_d = η √(S m*) δ̇ with S = dF/dδ the tangent stiffness of the law that governs and
+//! η from the restitution ([`super::material::damping_for_restitution`]). No attraction: F ≥ 0.
+
+use super::material::{ContactLaw, PairParameters};
+use crate::collision::{LinePatch, Patch};
+
+/// Shape factor β of the face–face law, eq. (25).
+pub const FACE_FACE_BETA: f64 = 1.02;
+
+/// The normal force of one contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalForce {
+    /// Total normal force (elastic + damping, ≥ 0), N, pushing the bodies apart.
+    pub magnitude: f64,
+    /// Elastic part, N.
+    pub elastic: f64,
+    /// Tangent stiffness S = dF/dδ of the governing law, N/m.
+    pub stiffness: f64,
+    /// Whether the governing law is linear in δ (line, face or the linear law).
+    pub linear: bool,
+}
+
+/// Elastic force and tangent stiffness of the point law.
+fn point_law(radius: f64, overlap: f64, p: &PairParameters) -> (f64, f64, bool) {
+    let k = 4.0 / 3.0 * p.effective_modulus * radius.max(0.0).sqrt();
+    match p.law {
+        ContactLaw::Hertz => (k * overlap * overlap.sqrt(), 1.5 * k * overlap.sqrt(), false),
+        ContactLaw::Linear => {
+            let secant = k * p.reference_overlap.sqrt();
+            (secant * overlap, secant, true)
+        }
+    }
+}
+
+/// Elastic force and stiffness of a line, capped by the crossed law at the same overlap.
+fn line_law(line: &LinePatch, overlap: f64, p: &PairParameters) -> (f64, f64, bool) {
+    let stiffness = std::f64::consts::FRAC_PI_4 * p.effective_modulus * line.length;
+    let force = stiffness * line.mean_overlap;
+    if line.crossed_radius.is_finite() {
+        let cap = point_law(line.crossed_radius, overlap, p);
+        if cap.0 < force {
+            return cap;
+        }
+    }
+    (force, stiffness, true)
+}
+
+/// Elastic force and stiffness of the patch: max(point, line), blended with the face law.
+pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f64, bool) {
+    let point = point_law(patch.point_radius, overlap, p);
+    let pointline = match &patch.line {
+        Some(line) => {
+            let l = line_law(line, overlap, p);
+            if l.0 > point.0 {
+                l
+            } else {
+                point
+            }
+        }
+        None => point,
+    };
+    match &patch.face {
+        Some(face) => {
+            let stiffness = 2.0 * p.effective_modulus * FACE_FACE_BETA * (face.area / std::f64::consts::PI).sqrt();
+            let s = face.flatness;
+            let force = s * stiffness * face.mean_overlap + (1.0 - s) * pointline.0;
+            (force, s * stiffness + (1.0 - s) * pointline.1, s > 0.5 || pointline.2)
+        }
+        None => pointline,
+    }
+}
+
+/// Normal force with damping; `approach_speed` = dδ/dt (> 0 approaching), m/s;
+/// `effective_mass` m* = m₁m₂/(m₁ + m₂) (m₁ against a structure), kg.
+pub fn normal_force(patch: &Patch, overlap: f64, approach_speed: f64, effective_mass: f64, p: &PairParameters) -> NormalForce {
+    let (elastic, stiffness, linear) = elastic_force(patch, overlap, p);
+    let eta = if linear { p.damping_linear } else { p.damping_hertz };
+    let damping = eta * (stiffness.max(0.0) * effective_mass).sqrt() * approach_speed;
+    NormalForce { magnitude: (elastic + damping).max(0.0), elastic, stiffness, linear }
+}

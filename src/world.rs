@@ -1,0 +1,469 @@
+//! The World: owns every body, shape, material and contact, its thread pool, and the one
+//! step pipeline ([`crate::step`]).
+//!
+//! State that defines the continuation lives in [`WorldState`], which serializes with serde:
+//! a snapshot restores bit for bit ([`World::snapshot`], [`World::restore`]). Everything else
+//! in the World is scratch recomputed from the state each step.
+
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::collision::broad_phase::BroadPhase;
+use crate::collision::ContactMode;
+use crate::contact::{ContactLaw, Material, PairParameters};
+use crate::dynamics::{time_step, Body, BodyKind};
+use crate::geometry::{DilatedShape, GeometryError};
+
+/// Settings of a World. SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorldSettings {
+    /// Gravitational acceleration, world frame, m/s² (default (0, 0, −9.81): z up).
+    pub gravity: Vector3<f64>,
+    /// Time step, s; 0 = automatic ([`crate::dynamics::time_step`]).
+    pub time_step: f64,
+    /// Steps between neighbour searches (the manual's `ndtsrc`); a search also happens
+    /// whenever a body has moved more than half the skin, so no contact is missed.
+    pub search_interval: u32,
+    /// Verlet skin added to the bounding spheres, m; 0 = automatic: 5 % of the mean bounding
+    /// radius of the dynamic bodies (large enough that the search interval, not the skin,
+    /// decides most rebuilds at floe speeds; small enough to keep the pair list short).
+    pub skin: f64,
+    /// Normal contact law.
+    pub contact_law: ContactLaw,
+    /// Worker threads; 0 = all cores.
+    pub threads: usize,
+}
+
+impl Default for WorldSettings {
+    fn default() -> Self {
+        Self { gravity: Vector3::new(0.0, 0.0, -9.81), time_step: 0.0, search_interval: 10, skin: 0.0, contact_law: ContactLaw::Hertz, threads: 0 }
+    }
+}
+
+/// One candidate contact pair and its history.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// Body index A (a < b).
+    pub a: u32,
+    /// Body index B.
+    pub b: u32,
+    /// Tangential spring displacement ξ, world frame, m (reset on separation).
+    pub spring: Vector3<f64>,
+    /// Mode of the current contact, None when the pair does not touch.
+    pub mode: Option<ContactMode>,
+    /// Overlap δ, m (0 when not touching).
+    pub overlap: f64,
+    /// Force on B (A gets the opposite), world frame, N.
+    pub force: Vector3<f64>,
+    /// Contact point, world frame, m.
+    pub point: Point3<f64>,
+}
+
+impl Contact {
+    pub(crate) fn new(a: u32, b: u32) -> Self {
+        Self { a, b, spring: Vector3::zeros(), mode: None, overlap: 0.0, force: Vector3::zeros(), point: Point3::origin() }
+    }
+}
+
+/// Everything that defines the continuation of a run; serializes exactly.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorldState {
+    /// Format version of this state, for checkpoints.
+    pub version: u32,
+    /// Settings.
+    pub settings: WorldSettings,
+    /// Shapes, referenced by bodies.
+    pub shapes: Vec<DilatedShape>,
+    /// Materials, referenced by bodies.
+    pub materials: Vec<Material>,
+    /// Bodies.
+    pub bodies: Vec<Body>,
+    /// Candidate pairs and their history, sorted by (a, b).
+    pub contacts: Vec<Contact>,
+    /// Body centres at the last neighbour search, m.
+    pub search_positions: Vec<Point3<f64>>,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Step of the last neighbour search.
+    pub last_search_step: u64,
+    /// Neighbour searches done.
+    pub searches: u64,
+    /// Whether `force`/`torque` of the bodies are those of the current positions.
+    pub forces_current: bool,
+    /// Whether the pair list needs a rebuild before the next step (bodies added or moved).
+    pub search_needed: bool,
+    /// State of the world's random stream (for stochastic parts, none yet), advanced only
+    /// by the world, so it is part of the exact restore.
+    pub random_state: u64,
+}
+
+/// Current version of [`WorldState`].
+pub const STATE_VERSION: u32 = 1;
+
+/// Errors from building or restoring a World.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    /// A shape could not be built.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// A value is out of range.
+    #[error("invalid value: {0}")]
+    InvalidValue(String),
+    /// A snapshot of another version.
+    #[error("snapshot version {found} is not supported (this build reads {expected})")]
+    Version {
+        /// Version found.
+        found: u32,
+        /// Version supported.
+        expected: u32,
+    },
+    /// The thread pool could not be built.
+    #[error("thread pool: {0}")]
+    ThreadPool(String),
+}
+
+/// Scratch recomputed from the state; never serialized.
+pub(crate) struct Scratch {
+    pub(crate) world_vertices: Vec<Vec<Point3<f64>>>,
+    pub(crate) broad_phase: BroadPhase,
+    pub(crate) pairs: Vec<(u32, u32)>,
+    /// Per body, the contacts it takes part in (index, whether it is B), in contact order.
+    pub(crate) body_contacts: Vec<(u32, bool)>,
+    pub(crate) body_contact_offsets: Vec<usize>,
+    /// Pair parameters by (material a, material b, structure involved).
+    pub(crate) pair_table: Vec<PairParameters>,
+    pub(crate) time_step: f64,
+    pub(crate) skin: f64,
+    pub(crate) index_valid: bool,
+    pub(crate) derived_valid: bool,
+}
+
+/// A simulation world.
+pub struct World {
+    pub(crate) state: WorldState,
+    pub(crate) scratch: Scratch,
+    pub(crate) pool: rayon::ThreadPool,
+}
+
+impl World {
+    /// An empty world.
+    pub fn new(settings: WorldSettings) -> Result<Self, WorldError> {
+        let state = WorldState {
+            version: STATE_VERSION,
+            settings,
+            shapes: Vec::new(),
+            materials: Vec::new(),
+            bodies: Vec::new(),
+            contacts: Vec::new(),
+            search_positions: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            last_search_step: 0,
+            searches: 0,
+            forces_current: false,
+            search_needed: true,
+            random_state: 0x853c_49e6_748f_ea9b,
+        };
+        Self::from_state(state)
+    }
+
+    fn from_state(state: WorldState) -> Result<Self, WorldError> {
+        let s = &state.settings;
+        if !(s.time_step.is_finite() && s.time_step >= 0.0) {
+            return Err(WorldError::InvalidValue(format!("time_step must be ≥ 0, got {}", s.time_step)));
+        }
+        if !(s.skin.is_finite() && s.skin >= 0.0) {
+            return Err(WorldError::InvalidValue(format!("skin must be ≥ 0, got {}", s.skin)));
+        }
+        if !s.gravity.iter().all(|g| g.is_finite()) {
+            return Err(WorldError::InvalidValue("gravity must be finite".into()));
+        }
+        let threads = if s.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { s.threads };
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| WorldError::ThreadPool(e.to_string()))?;
+        let scratch = Scratch {
+            world_vertices: Vec::new(),
+            broad_phase: BroadPhase::new(),
+            pairs: Vec::new(),
+            body_contacts: Vec::new(),
+            body_contact_offsets: Vec::new(),
+            pair_table: Vec::new(),
+            time_step: 0.0,
+            skin: 0.0,
+            index_valid: false,
+            derived_valid: false,
+        };
+        let mut world = Self { state, scratch, pool };
+        world.refresh_derived();
+        Ok(world)
+    }
+
+    /// Adds a material; returns its index.
+    pub fn add_material(&mut self, material: Material) -> Result<u32, WorldError> {
+        let m = &material;
+        if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
+            return Err(WorldError::InvalidValue(format!("Young's modulus must be > 0, got {}", m.youngs_modulus)));
+        }
+        if !(m.poisson_ratio.is_finite() && m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
+            return Err(WorldError::InvalidValue(format!("Poisson's ratio must be in (−1, 0.5), got {}", m.poisson_ratio)));
+        }
+        if !(m.friction.is_finite() && m.friction >= 0.0) {
+            return Err(WorldError::InvalidValue(format!("friction must be ≥ 0, got {}", m.friction)));
+        }
+        if !(m.restitution.is_finite() && m.restitution > 0.0 && m.restitution <= 1.0) {
+            return Err(WorldError::InvalidValue(format!("restitution must be in (0, 1], got {}", m.restitution)));
+        }
+        self.state.materials.push(material);
+        self.refresh_derived();
+        Ok(self.state.materials.len() as u32 - 1)
+    }
+
+    /// Adds a shape; returns its index.
+    pub fn add_shape(&mut self, shape: DilatedShape) -> u32 {
+        self.state.shapes.push(shape);
+        self.state.shapes.len() as u32 - 1
+    }
+
+    /// Adds a body of `shape` and `material` with its centroid at `position` (world, m).
+    /// Dynamic bodies take their mass from `density` (kg/m³); kinematic ones ignore it.
+    pub fn add_body(&mut self, shape: u32, material: u32, kind: BodyKind, density: f64, position: Point3<f64>, orientation: UnitQuaternion<f64>) -> Result<u32, WorldError> {
+        let s = self.state.shapes.get(shape as usize).ok_or_else(|| WorldError::InvalidValue(format!("no shape {shape}")))?;
+        if material as usize >= self.state.materials.len() {
+            return Err(WorldError::InvalidValue(format!("no material {material}")));
+        }
+        if !position.coords.iter().all(|c| c.is_finite()) {
+            return Err(WorldError::InvalidValue("body position must be finite".into()));
+        }
+        let (mass, inertia, inverse_inertia) = match kind {
+            BodyKind::Dynamic => {
+                if !(density.is_finite() && density > 0.0) {
+                    return Err(WorldError::InvalidValue(format!("density must be > 0, got {density}")));
+                }
+                let inertia = s.unit_inertia * density;
+                let inverse = inertia.try_inverse().ok_or_else(|| WorldError::InvalidValue("singular inertia".into()))?;
+                (s.volume * density, inertia, inverse)
+            }
+            BodyKind::Kinematic => (f64::INFINITY, nalgebra::Matrix3::zeros(), nalgebra::Matrix3::zeros()),
+        };
+        self.state.bodies.push(Body {
+            shape,
+            material,
+            kind,
+            mass,
+            inertia,
+            inverse_inertia,
+            position,
+            orientation,
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            angular_momentum: Vector3::zeros(),
+            force: Vector3::zeros(),
+            torque: Vector3::zeros(),
+        });
+        self.state.forces_current = false;
+        self.state.search_needed = true;
+        self.scratch.derived_valid = false;
+        Ok(self.state.bodies.len() as u32 - 1)
+    }
+
+    /// The bodies.
+    pub fn bodies(&self) -> &[Body] {
+        &self.state.bodies
+    }
+
+    /// One body, mutable (set velocity, pose). Call [`World::touch`] after moving bodies by
+    /// hand so that the next step searches neighbours and recomputes forces.
+    pub fn body_mut(&mut self, index: u32) -> &mut Body {
+        self.state.forces_current = false;
+        self.state.search_needed = true;
+        &mut self.state.bodies[index as usize]
+    }
+
+    /// Marks the forces stale and asks for a neighbour search (after editing bodies).
+    pub fn touch(&mut self) {
+        self.state.forces_current = false;
+        self.state.search_needed = true;
+    }
+
+    /// The shapes.
+    pub fn shapes(&self) -> &[DilatedShape] {
+        &self.state.shapes
+    }
+
+    /// The candidate pairs and their current contact state, sorted by (a, b).
+    pub fn contacts(&self) -> &[Contact] {
+        &self.state.contacts
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.state.steps
+    }
+
+    /// Neighbour searches done.
+    pub fn searches(&self) -> u64 {
+        self.state.searches
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &WorldSettings {
+        &self.state.settings
+    }
+
+    /// The time step in use, s (the setting, or the automatic step).
+    pub fn time_step(&self) -> f64 {
+        if self.state.settings.time_step > 0.0 {
+            self.state.settings.time_step
+        } else {
+            self.min_mass_over_stiffness().map_or(1e-3, |(m, k)| time_step::automatic_step(m, k))
+        }
+    }
+
+    /// The Verlet skin in use, m.
+    pub fn skin(&self) -> f64 {
+        if self.state.settings.skin > 0.0 {
+            self.state.settings.skin
+        } else {
+            0.05 * self.mean_dynamic_bounding_radius()
+        }
+    }
+
+    fn mean_dynamic_bounding_radius(&self) -> f64 {
+        let (sum, count) = self
+            .state
+            .bodies
+            .iter()
+            .filter(|b| b.kind == BodyKind::Dynamic)
+            .fold((0.0, 0usize), |(s, c), b| (s + self.state.shapes[b.shape as usize].bounding_radius, c + 1));
+        if count == 0 {
+            1.0
+        } else {
+            sum / count as f64
+        }
+    }
+
+    /// Smallest critical step √2 √(m/k) over the dynamic bodies (see
+    /// [`crate::dynamics::time_step`]), s; infinite without dynamic bodies.
+    pub fn critical_time_step(&self) -> f64 {
+        self.min_mass_over_stiffness().map_or(f64::INFINITY, |(m, k)| time_step::critical_step(m, k))
+    }
+
+    /// Threads of the world's pool.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Total kinetic energy of the dynamic bodies, J.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.state.bodies.iter().map(|b| b.kinetic_energy()).sum()
+    }
+
+    /// A copy of the whole state (bodies, contact history, counters, random state).
+    pub fn snapshot(&self) -> WorldState {
+        self.state.clone()
+    }
+
+    /// A world continuing exactly from `state`, with `threads` workers (0 = keep the setting).
+    pub fn restore(mut state: WorldState, threads: Option<usize>) -> Result<Self, WorldError> {
+        if state.version != STATE_VERSION {
+            return Err(WorldError::Version { found: state.version, expected: STATE_VERSION });
+        }
+        if let Some(t) = threads {
+            state.settings.threads = t;
+        }
+        Self::from_state(state)
+    }
+
+    /// Replaces the state by `state` (same structure of bodies not required).
+    pub fn set_state(&mut self, state: WorldState) -> Result<(), WorldError> {
+        if state.version != STATE_VERSION {
+            return Err(WorldError::Version { found: state.version, expected: STATE_VERSION });
+        }
+        self.state = state;
+        self.refresh_derived();
+        self.scratch.index_valid = false;
+        Ok(())
+    }
+
+    /// Pair parameters of bodies `a` and `b`.
+    pub fn pair_parameters(&self, a: u32, b: u32) -> &PairParameters {
+        let (ba, bb) = (&self.state.bodies[a as usize], &self.state.bodies[b as usize]);
+        pair_lookup(&self.scratch.pair_table, self.state.materials.len(), ba, bb)
+    }
+
+    /// Smallest m/k: the stiffest face–face contact against the lightest body.
+    fn min_mass_over_stiffness(&self) -> Option<(f64, f64)> {
+        let stiffest_modulus = self.scratch.pair_table.iter().map(|p| p.effective_modulus).fold(0.0, f64::max);
+        self.state
+            .bodies
+            .iter()
+            .filter(|b| b.kind == BodyKind::Dynamic)
+            .map(|b| {
+                let shape = &self.state.shapes[b.shape as usize];
+                let r = shape.dilation_radius;
+                let largest_face = shape
+                    .core
+                    .faces
+                    .iter()
+                    .map(|f| {
+                        let perimeter: f64 = (0..f.vertices.len())
+                            .map(|k| (shape.core.vertices[f.vertices[(k + 1) % f.vertices.len()] as usize] - shape.core.vertices[f.vertices[k] as usize]).norm())
+                            .sum();
+                        shape.core.face_area(f) + perimeter * r + std::f64::consts::PI * r * r
+                    })
+                    .fold(0.0, f64::max);
+                let k = 2.0 * stiffest_modulus * crate::contact::normal_force::FACE_FACE_BETA * (largest_face / std::f64::consts::PI).sqrt();
+                (b.mass, k)
+            })
+            .min_by(|x, y| (x.0 / x.1).total_cmp(&(y.0 / y.1)))
+    }
+
+    /// Recomputes the pair table, the time step and the skin from the state.
+    pub(crate) fn refresh_derived(&mut self) {
+        let n = self.state.materials.len();
+        let law = self.state.settings.contact_law;
+        let mean_dilation = {
+            let r: Vec<f64> = self.state.shapes.iter().map(|s| s.dilation_radius).filter(|&r| r > 0.0).collect();
+            if r.is_empty() {
+                0.05
+            } else {
+                r.iter().sum::<f64>() / r.len() as f64
+            }
+        };
+        // The linear law's secant stiffness is taken at a tenth of the mean dilation radius,
+        // a typical overlap of floes in a dense field.
+        let reference_overlap = 0.1 * mean_dilation;
+        if self.scratch.pair_table.len() != 2 * n * n || self.scratch.pair_table.first().is_some_and(|p| p.law != law || p.reference_overlap != reference_overlap) {
+            let mut table = Vec::with_capacity(2 * n * n);
+            for structure in [false, true] {
+                for i in 0..n {
+                    for j in 0..n {
+                        let (a, b) = (&self.state.materials[i], &self.state.materials[j]);
+                        // The structure is the second body by convention of the lookup.
+                        table.push(PairParameters::new(a, b, structure.then_some(b), law, reference_overlap));
+                    }
+                }
+            }
+            self.scratch.pair_table = table;
+        }
+        self.scratch.time_step = self.time_step();
+        self.scratch.skin = self.skin();
+        self.scratch.derived_valid = true;
+    }
+}
+
+/// Pair parameters of two bodies from the table: a kinematic body's friction governs.
+pub(crate) fn pair_lookup<'t>(table: &'t [PairParameters], materials: usize, a: &Body, b: &Body) -> &'t PairParameters {
+    let (ma, mb) = (a.material as usize, b.material as usize);
+    match (a.kind, b.kind) {
+        (BodyKind::Kinematic, _) => &table[materials * materials + mb * materials + ma],
+        (_, BodyKind::Kinematic) => &table[materials * materials + ma * materials + mb],
+        _ => &table[ma * materials + mb],
+    }
+}

@@ -1,0 +1,50 @@
+//! Shared builders for the solver tests.
+#![allow(dead_code)]
+
+use dilateddem::contact::Material;
+use dilateddem::dynamics::BodyKind;
+use dilateddem::geometry::{box_core, floe_prism_core, DilatedShape};
+use dilateddem::{World, WorldSettings};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
+
+/// Ice density used by the tests, kg/m³.
+pub const ICE_DENSITY: f64 = 920.0;
+
+/// A world without gravity (unless given) and the given restitution/friction for ice.
+pub fn world(gravity: f64, restitution: f64, friction: f64, time_step: f64) -> (World, u32) {
+    let settings = WorldSettings { gravity: Vector3::new(0.0, 0.0, -gravity), time_step, threads: 1, ..WorldSettings::default() };
+    let mut w = World::new(settings).unwrap();
+    let m = w.add_material(Material { youngs_modulus: 1.0e9, poisson_ratio: 0.3, friction, restitution }).unwrap();
+    (w, m)
+}
+
+/// Adds a dilated box of outer `size` and dilation radius `r`.
+pub fn add_box(w: &mut World, material: u32, kind: BodyKind, size: [f64; 3], r: f64, position: [f64; 3], orientation: UnitQuaternion<f64>) -> u32 {
+    let (shape, _) = DilatedShape::new(box_core(Vector3::from(size), r).unwrap(), r).unwrap();
+    let s = w.add_shape(shape);
+    w.add_body(s, material, kind, ICE_DENSITY, Point3::from(position), orientation).unwrap()
+}
+
+/// Adds a floe prism of planform `polygon`, thickness `h`, dilation `r` centred at `centre`.
+pub fn add_floe(w: &mut World, material: u32, polygon: &[[f64; 2]], h: f64, r: f64, centre: [f64; 3]) -> u32 {
+    let core = floe_prism_core(polygon, h, r).unwrap();
+    let (shape, centroid) = DilatedShape::new(core, r).unwrap();
+    let s = w.add_shape(shape);
+    let p = Point3::new(centre[0] + centroid.x, centre[1] + centroid.y, centre[2] + centroid.z);
+    w.add_body(s, material, BodyKind::Dynamic, ICE_DENSITY, p, UnitQuaternion::identity()).unwrap()
+}
+
+/// Effective modulus of two ice bodies (E = 1 GPa, ν = 0.3): 1/E* = 2(1 − ν²)/E.
+pub fn ice_effective_modulus() -> f64 {
+    1.0e9 / (2.0 * (1.0 - 0.09))
+}
+
+/// Rotation that points a cube's corner (1, 1, 1)/√3 along `target`.
+pub fn corner_towards(target: Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::new(1.0, 1.0, 1.0), &target).unwrap()
+}
+
+/// Rotation that points a cube's edge (the one at +y, +z, along x) along `target` (⊥ x).
+pub fn edge_towards(target: Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::new(0.0, 1.0, 1.0), &target).unwrap()
+}
