@@ -219,7 +219,7 @@ impl World {
                 let ct = eta * (kt * effective_mass).sqrt();
                 let ft = tangential_force(&mut c.spring, &g.normal, &relative, dt, kt, ct, p.friction * n.magnitude);
                 c.force = g.normal * n.magnitude + ft;
-                c.point = g.point;
+                c.point = n.point;
                 c.mode = Some(g.mode);
                 c.overlap = g.overlap;
             })

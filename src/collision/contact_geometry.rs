@@ -60,6 +60,8 @@ pub struct LinePatch {
     /// For two edges: the Gaussian radius R̃ of the crossed-cylinder contact at their angle
     /// (physics eqs. 14–18), m, which caps the line law; infinite for an edge on a face.
     pub crossed_radius: f64,
+    /// Where the line's load acts (overlap-weighted centroid, mid-overlap), world frame, m.
+    pub centroid: Point3<f64>,
 }
 
 /// A face part of a contact patch.
@@ -74,11 +76,16 @@ pub struct FacePatch {
     pub flatness: f64,
     /// The deepest edge of the overlap polygon, as a line, for the blend at flatness < 1.
     pub deepest_edge: LinePatch,
+    /// Where the face's load acts (overlap-weighted centroid, mid-overlap), world frame, m.
+    pub centroid: Point3<f64>,
 }
 
 /// The patch quantities the normal-force law needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Patch {
+    /// Where the point law acts: the middle of the overlap on the line of closest approach,
+    /// world frame, m.
+    pub point_at: Point3<f64>,
     /// Gaussian radius R of the point (Hertz) contact of this mode, m: R* from
     /// 1/R* = 1/r_A + 1/r_B (vertex–vertex), √(R_b R*) (vertex–edge), the vertex radius
     /// (vertex–face, and the floor of edge–face and face–face), R̃ (edge–edge crossed).
@@ -95,7 +102,8 @@ pub struct ContactGeometry {
     /// Unit normal from A to B, world frame.
     pub normal: Vector3<f64>,
     /// Contact point, world frame, m: the middle of the overlap zone, at the overlap-weighted
-    /// centroid of the patch.
+    /// centroid of the patch part that governs the mode (the force law may shift the point of
+    /// action between the patch parts, see `contact::normal_force`).
     pub point: Point3<f64>,
     /// Overlap δ = r_A + r_B − d at the deepest point, m.
     pub overlap: f64,
@@ -182,7 +190,7 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
     let vertex_edge_radius = |rv: f64, re: f64| (rv * harmonic(rv, re)).sqrt();
 
     let (mode, patch, point2d) = match (feature_a.dim(), feature_b.dim()) {
-        (0, 0) => (ContactMode::VertexVertex, Patch { point_radius: harmonic(ra, rb), line: None, face: None }, point_default),
+        (0, 0) => (ContactMode::VertexVertex, Patch { point_at: Point3::origin(), point_radius: harmonic(ra, rb), line: None, face: None }, point_default),
         (0, 1) | (1, 0) => {
             let (vertex, edge_feature, vb, rv, re) =
                 if feature_a.dim() == 0 { (&feature_a, &feature_b, a, ra, rb) } else { (&feature_b, &feature_a, b, rb, ra) };
@@ -190,7 +198,7 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
             let line = flattest_partial_edge(vb, vertex, &normal, overlap, &t1, &t2)
                 .and_then(|seg| parallel_line(&seg, &edge, &local, ra, rb, angle_2d(&seg, &edge)));
             let point2d = line.map_or(point_default, |(_, c)| c);
-            (ContactMode::VertexEdge, Patch { point_radius: vertex_edge_radius(rv, re), line: line.map(|l| l.0), face: None }, point2d)
+            (ContactMode::VertexEdge, Patch { point_at: Point3::origin(), point_radius: vertex_edge_radius(rv, re), line: line.map(|l| l.0), face: None }, point2d)
         }
         (0, 2) | (2, 0) => {
             let (vertex, face, vb, rv) = if feature_a.dim() == 0 { (&feature_a, &feature_b, a, ra) } else { (&feature_b, &feature_a, b, rb) };
@@ -201,7 +209,7 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
                 Some((l, c)) => (c, Some(l)),
                 None => (point_default, None),
             };
-            (ContactMode::VertexFace, Patch { point_radius: rv, line, face: None }, point2d)
+            (ContactMode::VertexFace, Patch { point_at: Point3::origin(), point_radius: rv, line, face: None }, point2d)
         }
         (1, 1) => {
             let ea = [feature_a.points[0], feature_a.points[1]];
@@ -215,10 +223,10 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
             match line {
                 Some((l, c)) if line_is_softer(&l, overlap) => (
                     ContactMode::EdgeEdgeParallel,
-                    Patch { point_radius: floor, line: Some(l), face: None },
+                    Patch { point_at: Point3::origin(), point_radius: floor, line: Some(l), face: None },
                     c,
                 ),
-                _ => (ContactMode::EdgeEdgeCrossed, Patch { point_radius: crossed_radius, line: None, face: None }, point_default),
+                _ => (ContactMode::EdgeEdgeCrossed, Patch { point_at: Point3::origin(), point_radius: crossed_radius, line: None, face: None }, point_default),
             }
         }
         (1, 2) | (2, 1) => {
@@ -230,7 +238,7 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
                 Some((l, c)) => (c, Some(l)),
                 None => (point_default, None),
             };
-            (ContactMode::EdgeFace, Patch { point_radius: rv, line, face: None }, point2d)
+            (ContactMode::EdgeFace, Patch { point_at: Point3::origin(), point_radius: rv, line, face: None }, point2d)
         }
         _ => {
             let pa = convex_polygon(&feature_a);
@@ -238,15 +246,22 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
             let clipped = clip_convex(&pa, &pb);
             let clipped = clip_half_plane(&clipped, &local);
             match face_patch(&clipped, &local, overlap) {
-                Some((face, centroid)) => (
-                    ContactMode::FaceFace,
-                    Patch { point_radius: ra.min(rb), line: Some(face.deepest_edge), face: Some(face) },
-                    centroid,
-                ),
-                None => (ContactMode::FaceFace, Patch { point_radius: ra.min(rb), line: None, face: None }, point_default),
+                Some((mut face, centroid, edge_centroid)) => {
+                    face.centroid = lift(centroid);
+                    face.deepest_edge.centroid = lift(edge_centroid);
+                    (ContactMode::FaceFace, Patch { point_at: Point3::origin(), point_radius: ra.min(rb), line: Some(face.deepest_edge), face: Some(face) }, centroid)
+                }
+                None => (ContactMode::FaceFace, Patch { point_at: Point3::origin(), point_radius: ra.min(rb), line: None, face: None }, point_default),
             }
         }
     };
+    let mut patch = patch;
+    patch.point_at = lift(point_default);
+    if let Some(line) = patch.line.as_mut() {
+        if patch.face.is_none() {
+            line.centroid = lift(point2d);
+        }
+    }
     Some(ContactGeometry { normal, point: lift(point2d), overlap, mode, patch })
 }
 
@@ -444,7 +459,7 @@ fn clip_half_plane(poly: &Polygon, value: &impl Fn([f64; 2]) -> f64) -> Polygon 
 }
 
 /// Area, overlap-weighted centroid and mean overlap of a polygon patch with affine overlap.
-fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) -> Option<(FacePatch, [f64; 2])> {
+fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) -> Option<(FacePatch, [f64; 2], [f64; 2])> {
     let s = poly.pts();
     if s.len() < 3 {
         return None;
@@ -467,17 +482,22 @@ fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) ->
     }
     let min_overlap = s.iter().map(|&p| local(p)).fold(f64::INFINITY, f64::min).max(0.0);
     // Deepest polygon edge: the one with the largest mean overlap.
-    let mut deepest = LinePatch { length: 0.0, mean_overlap: 0.0, crossed_radius: f64::INFINITY };
+    let mut deepest_centroid = [0.0; 2];
+    let mut deepest = LinePatch { length: 0.0, mean_overlap: 0.0, crossed_radius: f64::INFINITY, centroid: Point3::origin() };
     for i in 0..s.len() {
         let (p, q) = (s[i], s[(i + 1) % s.len()]);
         let mean = 0.5 * (local(p).max(0.0) + local(q).max(0.0));
         if mean > deepest.mean_overlap {
-            deepest = LinePatch { length: (q[0] - p[0]).hypot(q[1] - p[1]), mean_overlap: mean, crossed_radius: f64::INFINITY };
+            let (op, oq) = (local(p).max(0.0), local(q).max(0.0));
+            let w = if op + oq > 0.0 { (op + 2.0 * oq) / (3.0 * (op + oq)) } else { 0.5 };
+            deepest = LinePatch { length: (q[0] - p[0]).hypot(q[1] - p[1]), mean_overlap: mean, crossed_radius: f64::INFINITY, centroid: Point3::origin() };
+            deepest_centroid = [p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])];
         }
     }
     Some((
-        FacePatch { area, mean_overlap: load / area, flatness: (min_overlap / overlap).clamp(0.0, 1.0), deepest_edge: deepest },
+        FacePatch { area, mean_overlap: load / area, flatness: (min_overlap / overlap).clamp(0.0, 1.0), deepest_edge: deepest, centroid: Point3::origin() },
         [mu / load, mv / load],
+        deepest_centroid,
     ))
 }
 
@@ -525,7 +545,7 @@ fn segment_patch(p: [f64; 2], q: [f64; 2], t0: f64, t1: f64, local: &impl Fn([f6
     // Centroid of a linearly varying load on [s0, s1].
     let w = (o0 + 2.0 * o1) / (3.0 * (o0 + o1));
     let centroid = [s0[0] + w * (s1[0] - s0[0]), s0[1] + w * (s1[1] - s0[1])];
-    Some((LinePatch { length, mean_overlap: 0.5 * (o0 + o1), crossed_radius }, centroid))
+    Some((LinePatch { length, mean_overlap: 0.5 * (o0 + o1), crossed_radius, centroid: Point3::origin() }, centroid))
 }
 
 /// Common part of two nearly parallel segments, measured along the first one.

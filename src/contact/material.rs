@@ -90,8 +90,8 @@ impl PairParameters {
 /// (S = dF/dδ = κ K δ^{κ−1}, force clamped at ≥ 0) rebounds with restitution `e`.
 ///
 /// The rebound of this law depends on η and κ only (not on K, m* or the impact speed), so η is
-/// found once by bisection on the dimensionless collision δ'' = −(δ^κ + η √(κ δ^{κ−1}) δ'),
-/// integrated with RK4 at 4000 steps per contact. This replaces the closed forms
+/// found once by regula falsi on the dimensionless collision δ'' = −(δ^κ + η √(κ δ^{κ−1}) δ'),
+/// integrated with RK4 at about 1500 steps per contact. This replaces the closed forms
 /// (LIGGGHTS/Tsuji 2√(5/6) ln e/√(ln²e + π²) for Hertz) because it also accounts for the clamp
 /// F ≥ 0, so the rebound matches e to 0.1 % in every mode.
 pub fn damping_for_restitution(e: f64, kappa: f64) -> f64 {
@@ -100,15 +100,32 @@ pub fn damping_for_restitution(e: f64, kappa: f64) -> f64 {
         return 0.0;
     }
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    while rebound(hi, kappa) > e && hi < 1e3 {
+    let (mut f_lo, mut f_hi) = (1.0 - e, rebound(hi, kappa) - e);
+    while f_hi > 0.0 && hi < 1e3 {
+        (lo, f_lo) = (hi, f_hi);
         hi *= 2.0;
+        f_hi = rebound(hi, kappa) - e;
     }
-    for _ in 0..50 {
-        let mid = 0.5 * (lo + hi);
-        if rebound(mid, kappa) > e {
-            lo = mid;
+    // Illinois regula falsi: rebound(η) is smooth and decreasing.
+    let mut side = 0;
+    for _ in 0..60 {
+        let mid = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        let f_mid = rebound(mid, kappa) - e;
+        if f_mid.abs() < 1e-9 || (hi - lo) < 1e-12 {
+            return mid;
+        }
+        if f_mid > 0.0 {
+            (lo, f_lo) = (mid, f_mid);
+            if side == 1 {
+                f_hi *= 0.5;
+            }
+            side = 1;
         } else {
-            hi = mid;
+            (hi, f_hi) = (mid, f_mid);
+            if side == -1 {
+                f_lo *= 0.5;
+            }
+            side = -1;
         }
     }
     0.5 * (lo + hi)
@@ -123,9 +140,9 @@ fn rebound(eta: f64, kappa: f64) -> f64 {
         (d.powf(kappa) + eta * (kappa * d.powf(kappa - 1.0)).sqrt() * v).max(0.0)
     };
     // Undamped contact duration is of order a few time units for unit parameters.
-    let dt = 5e-4;
+    let dt = 2e-3;
     let (mut d, mut v) = (0.0f64, 1.0f64);
-    for _ in 0..200_000 {
+    for _ in 0..50_000 {
         let a1 = -force(d, v);
         let (d2, v2) = (d + 0.5 * dt * v, v + 0.5 * dt * a1);
         let a2 = -force(d2, v2);

@@ -19,6 +19,8 @@
 //! Damping: F_d = η √(S m*) δ̇ with S = dF/dδ the tangent stiffness of the law that governs and
 //! η from the restitution ([`super::material::damping_for_restitution`]). No attraction: F ≥ 0.
 
+use nalgebra::Point3;
+
 use super::material::{ContactLaw, PairParameters};
 use crate::collision::{LinePatch, Patch};
 
@@ -36,6 +38,10 @@ pub struct NormalForce {
     pub stiffness: f64,
     /// Whether the governing law is linear in δ (line, face or the linear law).
     pub linear: bool,
+    /// Where the force acts, world frame, m: the point of the governing law, or for a
+    /// face–face blend the force-weighted mean of the face's and the line's points, so that
+    /// the moment is as continuous as the force.
+    pub point: Point3<f64>,
 }
 
 /// Elastic force and tangent stiffness of the point law.
@@ -63,36 +69,39 @@ fn line_law(line: &LinePatch, overlap: f64, p: &PairParameters) -> (f64, f64, bo
     (force, stiffness, true)
 }
 
-/// Elastic force and stiffness of the patch: max(point, line), blended with the face law.
-pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f64, bool) {
+/// Elastic force, stiffness, linearity and point of action of the patch: max(point, line),
+/// blended with the face law.
+pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f64, bool, Point3<f64>) {
     let point = point_law(patch.point_radius, overlap, p);
-    let pointline = match &patch.line {
+    let (pointline, at) = match &patch.line {
         Some(line) => {
             let l = line_law(line, overlap, p);
             if l.0 > point.0 {
-                l
+                (l, line.centroid)
             } else {
-                point
+                (point, patch.point_at)
             }
         }
-        None => point,
+        None => (point, patch.point_at),
     };
     match &patch.face {
         Some(face) => {
             let stiffness = 2.0 * p.effective_modulus * FACE_FACE_BETA * (face.area / std::f64::consts::PI).sqrt();
             let s = face.flatness;
-            let force = s * stiffness * face.mean_overlap + (1.0 - s) * pointline.0;
-            (force, s * stiffness + (1.0 - s) * pointline.1, s > 0.5 || pointline.2)
+            let (face_force, rest) = (s * stiffness * face.mean_overlap, (1.0 - s) * pointline.0);
+            let force = face_force + rest;
+            let at = if force > 0.0 { Point3::from((face.centroid.coords * face_force + at.coords * rest) / force) } else { face.centroid };
+            (force, s * stiffness + (1.0 - s) * pointline.1, s > 0.5 || pointline.2, at)
         }
-        None => pointline,
+        None => (pointline.0, pointline.1, pointline.2, at),
     }
 }
 
 /// Normal force with damping; `approach_speed` = dδ/dt (> 0 approaching), m/s;
 /// `effective_mass` m* = m₁m₂/(m₁ + m₂) (m₁ against a structure), kg.
 pub fn normal_force(patch: &Patch, overlap: f64, approach_speed: f64, effective_mass: f64, p: &PairParameters) -> NormalForce {
-    let (elastic, stiffness, linear) = elastic_force(patch, overlap, p);
+    let (elastic, stiffness, linear, point) = elastic_force(patch, overlap, p);
     let eta = if linear { p.damping_linear } else { p.damping_hertz };
     let damping = eta * (stiffness.max(0.0) * effective_mass).sqrt() * approach_speed;
-    NormalForce { magnitude: (elastic + damping).max(0.0), elastic, stiffness, linear }
+    NormalForce { magnitude: (elastic + damping).max(0.0), elastic, stiffness, linear, point }
 }
