@@ -97,6 +97,10 @@ impl World {
         self.update_world_vertices();
         if self.search_due() {
             self.search_neighbours();
+        } else if !self.scratch.index_valid {
+            // Restored from a snapshot: the pair list is part of the state; only the
+            // per-body index is rebuilt.
+            self.build_contact_index();
         }
         self.compute_contacts(dt);
         self.gather_forces();
@@ -120,7 +124,7 @@ impl World {
 
     fn search_due(&self) -> bool {
         let s = &self.state;
-        if s.search_needed || !self.scratch.index_valid || s.search_positions.len() != s.bodies.len() {
+        if s.search_needed || s.search_positions.len() != s.bodies.len() {
             return true;
         }
         if s.steps - s.last_search_step >= u64::from(s.settings.search_interval.max(1)) {
@@ -152,7 +156,16 @@ impl World {
             }
         }
         s.contacts = merged;
-        // Per-body contact lists (CSR), in contact order.
+        s.search_positions = centres;
+        s.last_search_step = s.steps;
+        s.searches += 1;
+        s.search_needed = false;
+        self.build_contact_index();
+    }
+
+    /// Per-body contact lists (CSR), in contact order.
+    fn build_contact_index(&mut self) {
+        let s = &self.state;
         let n = s.bodies.len();
         let offsets = &mut self.scratch.body_contact_offsets;
         offsets.clear();
@@ -174,10 +187,6 @@ impl World {
             list[fill[c.b as usize]] = (index as u32, true);
             fill[c.b as usize] += 1;
         }
-        s.search_positions = centres;
-        s.last_search_step = s.steps;
-        s.searches += 1;
-        s.search_needed = false;
         self.scratch.index_valid = true;
     }
 

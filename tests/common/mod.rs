@@ -12,7 +12,12 @@ pub const ICE_DENSITY: f64 = 920.0;
 
 /// A world without gravity (unless given) and the given restitution/friction for ice.
 pub fn world(gravity: f64, restitution: f64, friction: f64, time_step: f64) -> (World, u32) {
-    let settings = WorldSettings { gravity: Vector3::new(0.0, 0.0, -gravity), time_step, threads: 1, ..WorldSettings::default() };
+    world_with_threads(gravity, restitution, friction, time_step, 1)
+}
+
+/// The same with `threads` workers.
+pub fn world_with_threads(gravity: f64, restitution: f64, friction: f64, time_step: f64, threads: usize) -> (World, u32) {
+    let settings = WorldSettings { gravity: Vector3::new(0.0, 0.0, -gravity), time_step, threads, ..WorldSettings::default() };
     let mut w = World::new(settings).unwrap();
     let m = w.add_material(Material { youngs_modulus: 1.0e9, poisson_ratio: 0.3, friction, restitution }).unwrap();
     (w, m)
