@@ -62,13 +62,23 @@ impl World {
         });
         self.update_forces(dt);
         let bodies = &mut self.state.bodies;
-        self.pool.install(|| bodies.par_iter_mut().for_each(|b| kick(b, 0.5 * dt)));
+        self.pool
+            .install(|| bodies.par_iter_mut().for_each(|b| kick(b, 0.5 * dt)));
         self.state.steps += 1;
         self.state.time = start_time + dt;
         // Time as start + dt keeps the clock exact in the sum's rounding only; reporting
         // uses steps × dt where exactness matters.
-        if let Some(body) = self.state.bodies.iter().position(|b| !(b.position.coords.iter().chain(b.velocity.iter()).all(|x| x.is_finite()))) {
-            return Err(StepError::NonFinite { time: start_time, body });
+        if let Some(body) = self.state.bodies.iter().position(|b| {
+            !(b.position
+                .coords
+                .iter()
+                .chain(b.velocity.iter())
+                .all(|x| x.is_finite()))
+        }) {
+            return Err(StepError::NonFinite {
+                time: start_time,
+                body,
+            });
         }
         Ok(())
     }
@@ -113,16 +123,22 @@ impl World {
         let out = &mut self.scratch.world_vertices;
         out.resize_with(bodies.len(), Vec::new);
         self.pool.install(|| {
-            out.par_iter_mut().zip(bodies.par_iter()).for_each(|(vertices, body)| {
-                let core = &shapes[body.shape as usize].core;
-                let rotation = body.orientation.to_rotation_matrix();
-                vertices.clear();
-                vertices.extend(core.vertices.iter().map(|v| body.position + rotation * v.coords));
-            })
+            out.par_iter_mut()
+                .zip(bodies.par_iter())
+                .for_each(|(vertices, body)| {
+                    let core = &shapes[body.shape as usize].core;
+                    let rotation = body.orientation.to_rotation_matrix();
+                    vertices.clear();
+                    vertices.extend(
+                        core.vertices
+                            .iter()
+                            .map(|v| body.position + rotation * v.coords),
+                    );
+                })
         });
     }
 
-    fn search_due(&self) -> bool {
+    fn search_due(&mut self) -> bool {
         let s = &self.state;
         if s.search_needed || s.search_positions.len() != s.bodies.len() {
             return true;
@@ -130,17 +146,33 @@ impl World {
         if s.steps - s.last_search_step >= u64::from(s.settings.search_interval.max(1)) {
             return true;
         }
-        skin_exceeded_bodies(&s.bodies, &s.search_positions, self.scratch.skin)
+        let centres = &mut self.scratch.centres;
+        centres.clear();
+        centres.extend(s.bodies.iter().map(|b| b.position));
+        skin_exceeded(centres, &s.search_positions, self.scratch.skin)
     }
 
     /// Rebuilds the candidate pairs, keeping the history of pairs that persist.
     fn search_neighbours(&mut self) {
         let s = &mut self.state;
         let centres: Vec<Point3<f64>> = s.bodies.iter().map(|b| b.position).collect();
-        let radii: Vec<f64> = s.bodies.iter().map(|b| s.shapes[b.shape as usize].bounding_radius).collect();
+        let radii: Vec<f64> = s
+            .bodies
+            .iter()
+            .map(|b| s.shapes[b.shape as usize].bounding_radius)
+            .collect();
         let bodies = &s.bodies;
-        let both_kinematic = |i: u32, j: u32| bodies[i as usize].kind == BodyKind::Kinematic && bodies[j as usize].kind == BodyKind::Kinematic;
-        self.scratch.broad_phase.find_pairs(&centres, &radii, self.scratch.skin, &mut self.scratch.pairs, both_kinematic);
+        let both_kinematic = |i: u32, j: u32| {
+            bodies[i as usize].kind == BodyKind::Kinematic
+                && bodies[j as usize].kind == BodyKind::Kinematic
+        };
+        self.scratch.broad_phase.find_pairs(
+            &centres,
+            &radii,
+            self.scratch.skin,
+            &mut self.scratch.pairs,
+            both_kinematic,
+        );
         // Merge the sorted new pairs with the sorted old contacts.
         let old = std::mem::take(&mut s.contacts);
         let mut merged = Vec::with_capacity(self.scratch.pairs.len());
@@ -199,12 +231,23 @@ impl World {
             contacts.par_iter_mut().for_each(|c| {
                 let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
                 let (sa, sb) = (&shapes[ba.shape as usize], &shapes[bb.shape as usize]);
-                let apart = (bb.position - ba.position).norm_squared() >= (sa.bounding_radius + sb.bounding_radius).powi(2);
+                let apart = (bb.position - ba.position).norm_squared()
+                    >= (sa.bounding_radius + sb.bounding_radius).powi(2);
                 let geometry = if apart {
                     None
                 } else {
-                    let view_a = BodyView { core: &sa.core, vertices: &vertices[c.a as usize], radius: sa.dilation_radius, centre: ba.position };
-                    let view_b = BodyView { core: &sb.core, vertices: &vertices[c.b as usize], radius: sb.dilation_radius, centre: bb.position };
+                    let view_a = BodyView {
+                        core: &sa.core,
+                        vertices: &vertices[c.a as usize],
+                        radius: sa.dilation_radius,
+                        centre: ba.position,
+                    };
+                    let view_b = BodyView {
+                        core: &sb.core,
+                        vertices: &vertices[c.b as usize],
+                        radius: sb.dilation_radius,
+                        centre: bb.position,
+                    };
                     contact_geometry(&view_a, &view_b)
                 };
                 let Some(g) = geometry else {
@@ -224,9 +267,21 @@ impl World {
                 };
                 let n = normal_force(&g.patch, g.overlap, approach, effective_mass, p);
                 let kt = p.stiffness_ratio * n.stiffness;
-                let eta = if n.linear { p.damping_linear } else { p.damping_hertz };
+                let eta = if n.linear {
+                    p.damping_linear
+                } else {
+                    p.damping_hertz
+                };
                 let ct = eta * (kt * effective_mass).sqrt();
-                let ft = tangential_force(&mut c.spring, &g.normal, &relative, dt, kt, ct, p.friction * n.magnitude);
+                let ft = tangential_force(
+                    &mut c.spring,
+                    &g.normal,
+                    &relative,
+                    dt,
+                    kt,
+                    ct,
+                    p.friction * n.magnitude,
+                );
                 c.force = g.normal * n.magnitude + ft;
                 c.point = n.point;
                 c.mode = Some(g.mode);
@@ -238,7 +293,11 @@ impl World {
     fn gather_forces(&mut self) {
         let s = &mut self.state;
         let gravity = s.settings.gravity;
-        let (contacts, list, offsets) = (&s.contacts, &self.scratch.body_contacts, &self.scratch.body_contact_offsets);
+        let (contacts, list, offsets) = (
+            &s.contacts,
+            &self.scratch.body_contacts,
+            &self.scratch.body_contact_offsets,
+        );
         let bodies = &mut s.bodies;
         self.pool.install(|| {
             bodies.par_iter_mut().enumerate().for_each(|(i, body)| {
@@ -261,10 +320,4 @@ impl World {
             })
         });
     }
-}
-
-fn skin_exceeded_bodies(bodies: &[crate::dynamics::Body], reference: &[Point3<f64>], skin: f64) -> bool {
-    let _ = skin_exceeded;
-    let limit = 0.25 * skin * skin;
-    bodies.iter().zip(reference).any(|(b, r)| (b.position - r).norm_squared() > limit)
 }

@@ -36,7 +36,14 @@ pub struct WorldSettings {
 
 impl Default for WorldSettings {
     fn default() -> Self {
-        Self { gravity: Vector3::new(0.0, 0.0, -9.81), time_step: 0.0, search_interval: 10, skin: 0.0, contact_law: ContactLaw::Hertz, threads: 0 }
+        Self {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            time_step: 0.0,
+            search_interval: 10,
+            skin: 0.0,
+            contact_law: ContactLaw::Hertz,
+            threads: 0,
+        }
     }
 }
 
@@ -61,7 +68,15 @@ pub struct Contact {
 
 impl Contact {
     pub(crate) fn new(a: u32, b: u32) -> Self {
-        Self { a, b, spring: Vector3::zeros(), mode: None, overlap: 0.0, force: Vector3::zeros(), point: Point3::origin() }
+        Self {
+            a,
+            b,
+            spring: Vector3::zeros(),
+            mode: None,
+            overlap: 0.0,
+            force: Vector3::zeros(),
+            point: Point3::origin(),
+        }
     }
 }
 
@@ -129,6 +144,8 @@ pub(crate) struct Scratch {
     pub(crate) world_vertices: Vec<Vec<Point3<f64>>>,
     pub(crate) broad_phase: BroadPhase,
     pub(crate) pairs: Vec<(u32, u32)>,
+    /// Body centres of the current step (for the skin check), m.
+    pub(crate) centres: Vec<Point3<f64>>,
     /// Per body, the contacts it takes part in (index, whether it is B), in contact order.
     pub(crate) body_contacts: Vec<(u32, bool)>,
     pub(crate) body_contact_offsets: Vec<usize>,
@@ -172,20 +189,34 @@ impl World {
     fn from_state(state: WorldState) -> Result<Self, WorldError> {
         let s = &state.settings;
         if !(s.time_step.is_finite() && s.time_step >= 0.0) {
-            return Err(WorldError::InvalidValue(format!("time_step must be ≥ 0, got {}", s.time_step)));
+            return Err(WorldError::InvalidValue(format!(
+                "time_step must be ≥ 0, got {}",
+                s.time_step
+            )));
         }
         if !(s.skin.is_finite() && s.skin >= 0.0) {
-            return Err(WorldError::InvalidValue(format!("skin must be ≥ 0, got {}", s.skin)));
+            return Err(WorldError::InvalidValue(format!(
+                "skin must be ≥ 0, got {}",
+                s.skin
+            )));
         }
         if !s.gravity.iter().all(|g| g.is_finite()) {
             return Err(WorldError::InvalidValue("gravity must be finite".into()));
         }
-        let threads = if s.threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { s.threads };
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| WorldError::ThreadPool(e.to_string()))?;
+        let threads = if s.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            s.threads
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| WorldError::ThreadPool(e.to_string()))?;
         let scratch = Scratch {
             world_vertices: Vec::new(),
             broad_phase: BroadPhase::new(),
             pairs: Vec::new(),
+            centres: Vec::new(),
             body_contacts: Vec::new(),
             body_contact_offsets: Vec::new(),
             pair_table: Vec::new(),
@@ -194,7 +225,11 @@ impl World {
             index_valid: false,
             derived_valid: false,
         };
-        let mut world = Self { state, scratch, pool };
+        let mut world = Self {
+            state,
+            scratch,
+            pool,
+        };
         world.refresh_derived();
         Ok(world)
     }
@@ -203,16 +238,28 @@ impl World {
     pub fn add_material(&mut self, material: Material) -> Result<u32, WorldError> {
         let m = &material;
         if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
-            return Err(WorldError::InvalidValue(format!("Young's modulus must be > 0, got {}", m.youngs_modulus)));
+            return Err(WorldError::InvalidValue(format!(
+                "Young's modulus must be > 0, got {}",
+                m.youngs_modulus
+            )));
         }
         if !(m.poisson_ratio.is_finite() && m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
-            return Err(WorldError::InvalidValue(format!("Poisson's ratio must be in (−1, 0.5), got {}", m.poisson_ratio)));
+            return Err(WorldError::InvalidValue(format!(
+                "Poisson's ratio must be in (−1, 0.5), got {}",
+                m.poisson_ratio
+            )));
         }
         if !(m.friction.is_finite() && m.friction >= 0.0) {
-            return Err(WorldError::InvalidValue(format!("friction must be ≥ 0, got {}", m.friction)));
+            return Err(WorldError::InvalidValue(format!(
+                "friction must be ≥ 0, got {}",
+                m.friction
+            )));
         }
         if !(m.restitution.is_finite() && m.restitution > 0.0 && m.restitution <= 1.0) {
-            return Err(WorldError::InvalidValue(format!("restitution must be in (0, 1], got {}", m.restitution)));
+            return Err(WorldError::InvalidValue(format!(
+                "restitution must be in (0, 1], got {}",
+                m.restitution
+            )));
         }
         self.state.materials.push(material);
         self.refresh_derived();
@@ -227,24 +274,46 @@ impl World {
 
     /// Adds a body of `shape` and `material` with its centroid at `position` (world, m).
     /// Dynamic bodies take their mass from `density` (kg/m³); kinematic ones ignore it.
-    pub fn add_body(&mut self, shape: u32, material: u32, kind: BodyKind, density: f64, position: Point3<f64>, orientation: UnitQuaternion<f64>) -> Result<u32, WorldError> {
-        let s = self.state.shapes.get(shape as usize).ok_or_else(|| WorldError::InvalidValue(format!("no shape {shape}")))?;
+    pub fn add_body(
+        &mut self,
+        shape: u32,
+        material: u32,
+        kind: BodyKind,
+        density: f64,
+        position: Point3<f64>,
+        orientation: UnitQuaternion<f64>,
+    ) -> Result<u32, WorldError> {
+        let s = self
+            .state
+            .shapes
+            .get(shape as usize)
+            .ok_or_else(|| WorldError::InvalidValue(format!("no shape {shape}")))?;
         if material as usize >= self.state.materials.len() {
             return Err(WorldError::InvalidValue(format!("no material {material}")));
         }
         if !position.coords.iter().all(|c| c.is_finite()) {
-            return Err(WorldError::InvalidValue("body position must be finite".into()));
+            return Err(WorldError::InvalidValue(
+                "body position must be finite".into(),
+            ));
         }
         let (mass, inertia, inverse_inertia) = match kind {
             BodyKind::Dynamic => {
                 if !(density.is_finite() && density > 0.0) {
-                    return Err(WorldError::InvalidValue(format!("density must be > 0, got {density}")));
+                    return Err(WorldError::InvalidValue(format!(
+                        "density must be > 0, got {density}"
+                    )));
                 }
                 let inertia = s.unit_inertia * density;
-                let inverse = inertia.try_inverse().ok_or_else(|| WorldError::InvalidValue("singular inertia".into()))?;
+                let inverse = inertia
+                    .try_inverse()
+                    .ok_or_else(|| WorldError::InvalidValue("singular inertia".into()))?;
                 (s.volume * density, inertia, inverse)
             }
-            BodyKind::Kinematic => (f64::INFINITY, nalgebra::Matrix3::zeros(), nalgebra::Matrix3::zeros()),
+            BodyKind::Kinematic => (
+                f64::INFINITY,
+                nalgebra::Matrix3::zeros(),
+                nalgebra::Matrix3::zeros(),
+            ),
         };
         self.state.bodies.push(Body {
             shape,
@@ -321,7 +390,8 @@ impl World {
         if self.state.settings.time_step > 0.0 {
             self.state.settings.time_step
         } else {
-            self.min_mass_over_stiffness().map_or(1e-3, |(m, k)| time_step::automatic_step(m, k))
+            self.min_mass_over_stiffness()
+                .map_or(1e-3, |(m, k)| time_step::automatic_step(m, k))
         }
     }
 
@@ -340,7 +410,12 @@ impl World {
             .bodies
             .iter()
             .filter(|b| b.kind == BodyKind::Dynamic)
-            .fold((0.0, 0usize), |(s, c), b| (s + self.state.shapes[b.shape as usize].bounding_radius, c + 1));
+            .fold((0.0, 0usize), |(s, c), b| {
+                (
+                    s + self.state.shapes[b.shape as usize].bounding_radius,
+                    c + 1,
+                )
+            });
         if count == 0 {
             1.0
         } else {
@@ -351,7 +426,8 @@ impl World {
     /// Smallest critical step √2 √(m/k) over the dynamic bodies (see
     /// [`crate::dynamics::time_step`]), s; infinite without dynamic bodies.
     pub fn critical_time_step(&self) -> f64 {
-        self.min_mass_over_stiffness().map_or(f64::INFINITY, |(m, k)| time_step::critical_step(m, k))
+        self.min_mass_over_stiffness()
+            .map_or(f64::INFINITY, |(m, k)| time_step::critical_step(m, k))
     }
 
     /// Threads of the world's pool.
@@ -372,7 +448,10 @@ impl World {
     /// A world continuing exactly from `state`, with `threads` workers (0 = keep the setting).
     pub fn restore(mut state: WorldState, threads: Option<usize>) -> Result<Self, WorldError> {
         if state.version != STATE_VERSION {
-            return Err(WorldError::Version { found: state.version, expected: STATE_VERSION });
+            return Err(WorldError::Version {
+                found: state.version,
+                expected: STATE_VERSION,
+            });
         }
         if let Some(t) = threads {
             state.settings.threads = t;
@@ -383,7 +462,10 @@ impl World {
     /// Replaces the state by `state` (same structure of bodies not required).
     pub fn set_state(&mut self, state: WorldState) -> Result<(), WorldError> {
         if state.version != STATE_VERSION {
-            return Err(WorldError::Version { found: state.version, expected: STATE_VERSION });
+            return Err(WorldError::Version {
+                found: state.version,
+                expected: STATE_VERSION,
+            });
         }
         self.state = state;
         self.refresh_derived();
@@ -393,13 +475,21 @@ impl World {
 
     /// Pair parameters of bodies `a` and `b`.
     pub fn pair_parameters(&self, a: u32, b: u32) -> &PairParameters {
-        let (ba, bb) = (&self.state.bodies[a as usize], &self.state.bodies[b as usize]);
+        let (ba, bb) = (
+            &self.state.bodies[a as usize],
+            &self.state.bodies[b as usize],
+        );
         pair_lookup(&self.scratch.pair_table, self.state.materials.len(), ba, bb)
     }
 
     /// Smallest m/k: the stiffest face–face contact against the lightest body.
     fn min_mass_over_stiffness(&self) -> Option<(f64, f64)> {
-        let stiffest_modulus = self.scratch.pair_table.iter().map(|p| p.effective_modulus).fold(0.0, f64::max);
+        let stiffest_modulus = self
+            .scratch
+            .pair_table
+            .iter()
+            .map(|p| p.effective_modulus)
+            .fold(0.0, f64::max);
         self.state
             .bodies
             .iter()
@@ -413,12 +503,20 @@ impl World {
                     .iter()
                     .map(|f| {
                         let perimeter: f64 = (0..f.vertices.len())
-                            .map(|k| (shape.core.vertices[f.vertices[(k + 1) % f.vertices.len()] as usize] - shape.core.vertices[f.vertices[k] as usize]).norm())
+                            .map(|k| {
+                                (shape.core.vertices
+                                    [f.vertices[(k + 1) % f.vertices.len()] as usize]
+                                    - shape.core.vertices[f.vertices[k] as usize])
+                                    .norm()
+                            })
                             .sum();
                         shape.core.face_area(f) + perimeter * r + std::f64::consts::PI * r * r
                     })
                     .fold(0.0, f64::max);
-                let k = 2.0 * stiffest_modulus * crate::contact::normal_force::FACE_FACE_BETA * (largest_face / std::f64::consts::PI).sqrt();
+                let k = 2.0
+                    * stiffest_modulus
+                    * crate::contact::normal_force::FACE_FACE_BETA
+                    * (largest_face / std::f64::consts::PI).sqrt();
                 (b.mass, k)
             })
             .min_by(|x, y| (x.0 / x.1).total_cmp(&(y.0 / y.1)))
@@ -429,7 +527,13 @@ impl World {
         let n = self.state.materials.len();
         let law = self.state.settings.contact_law;
         let mean_dilation = {
-            let r: Vec<f64> = self.state.shapes.iter().map(|s| s.dilation_radius).filter(|&r| r > 0.0).collect();
+            let r: Vec<f64> = self
+                .state
+                .shapes
+                .iter()
+                .map(|s| s.dilation_radius)
+                .filter(|&r| r > 0.0)
+                .collect();
             if r.is_empty() {
                 0.05
             } else {
@@ -439,14 +543,26 @@ impl World {
         // The linear law's secant stiffness is taken at a tenth of the mean dilation radius,
         // a typical overlap of floes in a dense field.
         let reference_overlap = 0.1 * mean_dilation;
-        if self.scratch.pair_table.len() != 2 * n * n || self.scratch.pair_table.first().is_some_and(|p| p.law != law || p.reference_overlap != reference_overlap) {
+        if self.scratch.pair_table.len() != 2 * n * n
+            || self
+                .scratch
+                .pair_table
+                .first()
+                .is_some_and(|p| p.law != law || p.reference_overlap != reference_overlap)
+        {
             let mut table = Vec::with_capacity(2 * n * n);
             for structure in [false, true] {
                 for i in 0..n {
                     for j in 0..n {
                         let (a, b) = (&self.state.materials[i], &self.state.materials[j]);
                         // The structure is the second body by convention of the lookup.
-                        table.push(PairParameters::new(a, b, structure.then_some(b), law, reference_overlap));
+                        table.push(PairParameters::new(
+                            a,
+                            b,
+                            structure.then_some(b),
+                            law,
+                            reference_overlap,
+                        ));
                     }
                 }
             }
@@ -459,7 +575,12 @@ impl World {
 }
 
 /// Pair parameters of two bodies from the table: a kinematic body's friction governs.
-pub(crate) fn pair_lookup<'t>(table: &'t [PairParameters], materials: usize, a: &Body, b: &Body) -> &'t PairParameters {
+pub(crate) fn pair_lookup<'t>(
+    table: &'t [PairParameters],
+    materials: usize,
+    a: &Body,
+    b: &Body,
+) -> &'t PairParameters {
     let (ma, mb) = (a.material as usize, b.material as usize);
     match (a.kind, b.kind) {
         (BodyKind::Kinematic, _) => &table[materials * materials + mb * materials + ma],

@@ -16,11 +16,33 @@ const CORE: f64 = SIDE - 2.0 * R;
 
 /// Collides two cubes along z at 1 m/s closing speed; returns the measured restitution, the
 /// kinetic energy ratio after/before, and the modes seen.
-fn collide(qa: UnitQuaternion<f64>, qb: UnitQuaternion<f64>, ha: f64, hb: f64, restitution: f64) -> (f64, f64, Vec<ContactMode>) {
+fn collide(
+    qa: UnitQuaternion<f64>,
+    qb: UnitQuaternion<f64>,
+    ha: f64,
+    hb: f64,
+    restitution: f64,
+) -> (f64, f64, Vec<ContactMode>) {
     let (mut w, m) = world(0.0, restitution, 0.0, 0.0);
-    let a = add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [0.0, 0.0, 0.0], qa);
+    let a = add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [0.0, 0.0, 0.0],
+        qa,
+    );
     let gap = 1e-3;
-    let b = add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [0.0, 0.0, ha + hb + 2.0 * R + gap], qb);
+    let b = add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [0.0, 0.0, ha + hb + 2.0 * R + gap],
+        qb,
+    );
     w.body_mut(a).velocity = Vector3::new(0.0, 0.0, 0.5);
     w.body_mut(b).velocity = Vector3::new(0.0, 0.0, -0.5);
     let before = w.kinetic_energy();
@@ -35,18 +57,52 @@ fn collide(qa: UnitQuaternion<f64>, qb: UnitQuaternion<f64>, ha: f64, hb: f64, r
             }
         }
     }
-    assert!(w.contacts().iter().all(|c| c.mode.is_none()), "still in contact after 0.2 s");
+    assert!(
+        w.contacts().iter().all(|c| c.mode.is_none()),
+        "still in contact after 0.2 s"
+    );
     let rel = w.bodies()[b as usize].velocity.z - w.bodies()[a as usize].velocity.z;
     (rel / 1.0, w.kinetic_energy() / before, modes)
 }
 
-fn cases() -> Vec<(&'static str, UnitQuaternion<f64>, UnitQuaternion<f64>, f64, f64, ContactMode)> {
+/// Name, orientations of A and B, core half-heights along z, expected mode.
+type Case = (
+    &'static str,
+    UnitQuaternion<f64>,
+    UnitQuaternion<f64>,
+    f64,
+    f64,
+    ContactMode,
+);
+
+fn cases() -> Vec<Case> {
     let id = UnitQuaternion::identity();
     let diag = CORE * 3f64.sqrt() / 2.0;
     vec![
-        ("face–face", id, id, CORE / 2.0, CORE / 2.0, ContactMode::FaceFace),
-        ("vertex–face", id, corner_towards(-Vector3::z()), CORE / 2.0, diag, ContactMode::VertexFace),
-        ("vertex–vertex", corner_towards(Vector3::z()), corner_towards(-Vector3::z()), diag, diag, ContactMode::VertexVertex),
+        (
+            "face–face",
+            id,
+            id,
+            CORE / 2.0,
+            CORE / 2.0,
+            ContactMode::FaceFace,
+        ),
+        (
+            "vertex–face",
+            id,
+            corner_towards(-Vector3::z()),
+            CORE / 2.0,
+            diag,
+            ContactMode::VertexFace,
+        ),
+        (
+            "vertex–vertex",
+            corner_towards(Vector3::z()),
+            corner_towards(-Vector3::z()),
+            diag,
+            diag,
+            ContactMode::VertexVertex,
+        ),
     ]
 }
 
@@ -56,7 +112,10 @@ fn head_on_collisions_rebound_with_the_input_restitution() {
         let (e, _, modes) = collide(qa, qb, ha, hb, 0.5);
         assert_eq!(modes, vec![mode], "{name}");
         eprintln!("{name}: restitution {e:.4} (input 0.5)");
-        assert!((e - 0.5).abs() <= 0.05 * 0.5, "{name}: restitution {e}, expected 0.5 ± 5 %");
+        assert!(
+            (e - 0.5).abs() <= 0.05 * 0.5,
+            "{name}: restitution {e}, expected 0.5 ± 5 %"
+        );
     }
 }
 
@@ -65,7 +124,10 @@ fn elastic_frictionless_collisions_conserve_kinetic_energy() {
     for (name, qa, qb, ha, hb, _) in cases() {
         let (e, energy, _) = collide(qa, qb, ha, hb, 1.0);
         eprintln!("{name}: kinetic energy after/before {energy:.5}");
-        assert!((energy - 1.0).abs() <= 0.01, "{name}: kinetic energy ratio {energy}");
+        assert!(
+            (energy - 1.0).abs() <= 0.01,
+            "{name}: kinetic energy ratio {energy}"
+        );
         assert!((e - 1.0).abs() <= 0.01, "{name}: restitution {e}");
     }
 }

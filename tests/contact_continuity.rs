@@ -19,7 +19,11 @@ fn lowest_core_z(q: &UnitQuaternion<f64>) -> f64 {
     let c = 0.5 * (SIDE - 2.0 * R);
     let mut lowest = f64::INFINITY;
     for i in 0..8 {
-        let v = Vector3::new(if i & 1 == 0 { -c } else { c }, if i & 2 == 0 { -c } else { c }, if i & 4 == 0 { -c } else { c });
+        let v = Vector3::new(
+            if i & 1 == 0 { -c } else { c },
+            if i & 2 == 0 { -c } else { c },
+            if i & 4 == 0 { -c } else { c },
+        );
         lowest = lowest.min((q * v).z);
     }
     lowest
@@ -28,19 +32,49 @@ fn lowest_core_z(q: &UnitQuaternion<f64>) -> f64 {
 /// Normal force and mode with A fixed as `qa` and B as `qb` at overlap DELTA.
 fn force(qa: UnitQuaternion<f64>, qb: UnitQuaternion<f64>) -> (f64, ContactMode) {
     let (mut w, m) = world(0.0, 0.5, 0.0, 0.0);
-    add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [0.0, 0.0, 0.0], qa);
-    let top_a = -lowest_core_z(&(qa * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)));
+    add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [0.0, 0.0, 0.0],
+        qa,
+    );
+    let top_a = -lowest_core_z(
+        &(qa * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)),
+    );
     let z = top_a - lowest_core_z(&qb) + 2.0 * R - DELTA;
-    add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [0.0, 0.0, z], qb);
+    add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [0.0, 0.0, z],
+        qb,
+    );
     w.evaluate_forces();
-    let c = w.contacts().iter().find(|c| c.mode.is_some()).expect("touching");
-    assert!((c.overlap - DELTA).abs() < 1e-9 * SIDE + 1e-12, "overlap {}", c.overlap);
+    let c = w
+        .contacts()
+        .iter()
+        .find(|c| c.mode.is_some())
+        .expect("touching");
+    assert!(
+        (c.overlap - DELTA).abs() < 1e-9 * SIDE + 1e-12,
+        "overlap {}",
+        c.overlap
+    );
     (c.force.dot(&Vector3::z()), c.mode.unwrap())
 }
 
 /// Sweeps `angles` and checks neighbouring forces stay within a factor `limit`; returns the
 /// modes met, in order.
-fn sweep(angles: &[f64], pose: impl Fn(f64) -> (UnitQuaternion<f64>, UnitQuaternion<f64>), limit: f64) -> Vec<ContactMode> {
+fn sweep(
+    angles: &[f64],
+    pose: impl Fn(f64) -> (UnitQuaternion<f64>, UnitQuaternion<f64>),
+    limit: f64,
+) -> Vec<ContactMode> {
     let mut modes = Vec::new();
     let mut previous: Option<(f64, f64)> = None;
     for &angle in angles {
@@ -60,7 +94,9 @@ fn sweep(angles: &[f64], pose: impl Fn(f64) -> (UnitQuaternion<f64>, UnitQuatern
 }
 
 fn log_angles(from: f64, to: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|k| from * (to / from).powf(k as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|k| from * (to / from).powf(k as f64 / (n - 1) as f64))
+        .collect()
 }
 
 #[test]
@@ -68,12 +104,30 @@ fn face_tilting_through_face_edge_and_vertex_modes() {
     let mut angles = vec![0.0];
     angles.extend(log_angles(1e-6, 0.5, 250));
     // About x: face–face → edge–face (edge along x stays in contact).
-    let modes = sweep(&angles, |a| (UnitQuaternion::identity(), UnitQuaternion::from_axis_angle(&Vector3::x_axis(), a)), 2.0);
+    let modes = sweep(
+        &angles,
+        |a| {
+            (
+                UnitQuaternion::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), a),
+            )
+        },
+        2.0,
+    );
     assert_eq!(modes.first(), Some(&ContactMode::FaceFace));
     assert!(modes.contains(&ContactMode::EdgeFace), "{modes:?}");
     // About a skew axis: face–face → vertex–face through the corner.
     let axis = nalgebra::Unit::new_normalize(Vector3::new(1.0, 0.6, 0.0));
-    let modes = sweep(&angles, |a| (UnitQuaternion::identity(), UnitQuaternion::from_axis_angle(&axis, a)), 2.0);
+    let modes = sweep(
+        &angles,
+        |a| {
+            (
+                UnitQuaternion::identity(),
+                UnitQuaternion::from_axis_angle(&axis, a),
+            )
+        },
+        2.0,
+    );
     assert_eq!(modes.first(), Some(&ContactMode::FaceFace));
     assert_eq!(modes.last(), Some(&ContactMode::VertexFace), "{modes:?}");
 }
@@ -83,7 +137,16 @@ fn edge_tilting_off_a_face_hands_over_to_the_vertex() {
     let mut angles = vec![0.0];
     angles.extend(log_angles(1e-6, 0.5, 250));
     let down = edge_towards(-Vector3::z());
-    let modes = sweep(&angles, |a| (UnitQuaternion::identity(), UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a) * down), 2.0);
+    let modes = sweep(
+        &angles,
+        |a| {
+            (
+                UnitQuaternion::identity(),
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a) * down,
+            )
+        },
+        2.0,
+    );
     assert_eq!(modes, vec![ContactMode::EdgeFace, ContactMode::VertexFace]);
 }
 
@@ -93,6 +156,18 @@ fn edges_turning_from_parallel_to_crossed() {
     angles.extend(log_angles(1e-6, std::f64::consts::FRAC_PI_2, 250));
     let up = edge_towards(Vector3::z());
     let down = edge_towards(-Vector3::z());
-    let modes = sweep(&angles, |a| (up, UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a) * down), 2.0);
-    assert_eq!(modes, vec![ContactMode::EdgeEdgeParallel, ContactMode::EdgeEdgeCrossed]);
+    let modes = sweep(
+        &angles,
+        |a| {
+            (
+                up,
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a) * down,
+            )
+        },
+        2.0,
+    );
+    assert_eq!(
+        modes,
+        vec![ContactMode::EdgeEdgeParallel, ContactMode::EdgeEdgeCrossed]
+    );
 }

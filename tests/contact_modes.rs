@@ -19,14 +19,45 @@ const CORE: f64 = SIDE - 2.0 * R;
 
 /// Places two cubes: A at the origin with `qa`, B above it with `qb`, B's centre at the height
 /// where the cores are `2R − DELTA` apart, given the half-heights `ha`, `hb` of the cores along z.
-fn pair(qa: UnitQuaternion<f64>, qb: UnitQuaternion<f64>, ha: f64, hb: f64, shift: [f64; 2]) -> (dilateddem::World, ContactMode, f64) {
+fn pair(
+    qa: UnitQuaternion<f64>,
+    qb: UnitQuaternion<f64>,
+    ha: f64,
+    hb: f64,
+    shift: [f64; 2],
+) -> (dilateddem::World, ContactMode, f64) {
     let (mut w, m) = world(0.0, 0.5, 0.3, 0.0);
-    let a = add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [0.0, 0.0, 0.0], qa);
+    let a = add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [0.0, 0.0, 0.0],
+        qa,
+    );
     let z = ha + hb + 2.0 * R - DELTA;
-    let b = add_box(&mut w, m, BodyKind::Dynamic, [SIDE; 3], R, [shift[0], shift[1], z], qb);
+    let b = add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [SIDE; 3],
+        R,
+        [shift[0], shift[1], z],
+        qb,
+    );
     w.evaluate_forces();
-    let c = w.contacts().iter().find(|c| c.a == a && c.b == b && c.mode.is_some()).expect("the pair touches");
-    assert!((c.overlap - DELTA).abs() < 1e-9, "overlap {} vs {}", c.overlap, DELTA);
+    let c = w
+        .contacts()
+        .iter()
+        .find(|c| c.a == a && c.b == b && c.mode.is_some())
+        .expect("the pair touches");
+    assert!(
+        (c.overlap - DELTA).abs() < 1e-9,
+        "overlap {} vs {}",
+        c.overlap,
+        DELTA
+    );
     let (fz, mode) = (c.force.z, c.mode.unwrap());
     assert_balance(&w);
     (w, mode, fz)
@@ -37,10 +68,19 @@ fn assert_balance(w: &dilateddem::World) {
     let b = w.bodies();
     let total_force = b[0].force + b[1].force;
     let scale = b[0].force.norm();
-    assert!(total_force.norm() <= 1e-12 * scale, "forces do not balance: {total_force:?}");
+    assert!(
+        total_force.norm() <= 1e-12 * scale,
+        "forces do not balance: {total_force:?}"
+    );
     for point in [Vector3::zeros(), Vector3::new(3.0, -7.0, 11.0)] {
-        let moment: Vector3<f64> = b.iter().map(|x| x.torque + (x.position.coords - point).cross(&x.force)).sum();
-        assert!(moment.norm() <= 1e-9 * scale * (1.0 + point.norm()), "moments do not balance about {point:?}: {moment:?}");
+        let moment: Vector3<f64> = b
+            .iter()
+            .map(|x| x.torque + (x.position.coords - point).cross(&x.force))
+            .sum();
+        assert!(
+            moment.norm() <= 1e-9 * scale * (1.0 + point.norm()),
+            "moments do not balance about {point:?}: {moment:?}"
+        );
     }
 }
 
@@ -49,7 +89,11 @@ fn hertz(radius: f64) -> f64 {
 }
 
 fn assert_close(got: f64, want: f64, tolerance: f64) {
-    assert!(((got - want) / want).abs() <= tolerance, "force {got} N, expected {want} N (±{} %)", tolerance * 100.0);
+    assert!(
+        ((got - want) / want).abs() <= tolerance,
+        "force {got} N, expected {want} N (±{} %)",
+        tolerance * 100.0
+    );
 }
 
 #[test]
@@ -57,18 +101,32 @@ fn face_face_force_is_eq_25_with_the_overlap_area() {
     let id = UnitQuaternion::identity();
     let (_, mode, f) = pair(id, id, CORE / 2.0, CORE / 2.0, [0.0, 0.0]);
     assert_eq!(mode, ContactMode::FaceFace);
-    assert_close(f, 2.0 * ice_effective_modulus() * 1.02 * (CORE * CORE / PI).sqrt() * DELTA, 0.01);
+    assert_close(
+        f,
+        2.0 * ice_effective_modulus() * 1.02 * (CORE * CORE / PI).sqrt() * DELTA,
+        0.01,
+    );
     // Offset laterally: overlap polygon (CORE − 0.3) × (CORE − 0.2).
     let (_, mode, f) = pair(id, id, CORE / 2.0, CORE / 2.0, [0.3, 0.2]);
     assert_eq!(mode, ContactMode::FaceFace);
     let area = (CORE - 0.3) * (CORE - 0.2);
-    assert_close(f, 2.0 * ice_effective_modulus() * 1.02 * (area / PI).sqrt() * DELTA, 0.01);
+    assert_close(
+        f,
+        2.0 * ice_effective_modulus() * 1.02 * (area / PI).sqrt() * DELTA,
+        0.01,
+    );
 }
 
 #[test]
 fn edge_face_force_is_the_line_contact_law() {
     let down = edge_towards(-Vector3::z());
-    let (_, mode, f) = pair(UnitQuaternion::identity(), down, CORE / 2.0, CORE / SQRT_2, [0.0, 0.0]);
+    let (_, mode, f) = pair(
+        UnitQuaternion::identity(),
+        down,
+        CORE / 2.0,
+        CORE / SQRT_2,
+        [0.0, 0.0],
+    );
     assert_eq!(mode, ContactMode::EdgeFace);
     assert_close(f, FRAC_PI_4 * ice_effective_modulus() * CORE * DELTA, 0.01);
 }
@@ -77,7 +135,13 @@ fn edge_face_force_is_the_line_contact_law() {
 fn vertex_face_force_is_eq_12() {
     let down = corner_towards(-Vector3::z());
     let half_diagonal = CORE * 3f64.sqrt() / 2.0;
-    let (_, mode, f) = pair(UnitQuaternion::identity(), down, CORE / 2.0, half_diagonal, [0.1, -0.2]);
+    let (_, mode, f) = pair(
+        UnitQuaternion::identity(),
+        down,
+        CORE / 2.0,
+        half_diagonal,
+        [0.1, -0.2],
+    );
     assert_eq!(mode, ContactMode::VertexFace);
     assert_close(f, hertz(R), 0.01);
 }
@@ -85,7 +149,13 @@ fn vertex_face_force_is_eq_12() {
 #[test]
 fn vertex_vertex_force_is_eq_11() {
     let half_diagonal = CORE * 3f64.sqrt() / 2.0;
-    let (_, mode, f) = pair(corner_towards(Vector3::z()), corner_towards(-Vector3::z()), half_diagonal, half_diagonal, [0.0, 0.0]);
+    let (_, mode, f) = pair(
+        corner_towards(Vector3::z()),
+        corner_towards(-Vector3::z()),
+        half_diagonal,
+        half_diagonal,
+        [0.0, 0.0],
+    );
     assert_eq!(mode, ContactMode::VertexVertex);
     // 1/R* = 1/r₁ + 1/r₂.
     assert_close(f, hertz(R * R / (R + R)), 0.01);
@@ -94,7 +164,13 @@ fn vertex_vertex_force_is_eq_11() {
 #[test]
 fn vertex_edge_force_is_eq_13() {
     let half_diagonal = CORE * 3f64.sqrt() / 2.0;
-    let (_, mode, f) = pair(edge_towards(Vector3::z()), corner_towards(-Vector3::z()), CORE / SQRT_2, half_diagonal, [0.1, 0.0]);
+    let (_, mode, f) = pair(
+        edge_towards(Vector3::z()),
+        corner_towards(-Vector3::z()),
+        CORE / SQRT_2,
+        half_diagonal,
+        [0.1, 0.0],
+    );
     assert_eq!(mode, ContactMode::VertexEdge);
     // F = (4/3) E* (R_b R*)^{1/4} δ^{3/2}, R_b = r, R* = r/2.
     assert_close(f, hertz((R * R / 2.0).sqrt()), 0.01);
@@ -104,14 +180,16 @@ fn vertex_edge_force_is_eq_13() {
 fn crossed_edges_force_is_eqs_14_to_18() {
     // B's lowest edge along y: rotate the "edge up" pose by 90° about z, then flip.
     let qa = edge_towards(Vector3::z());
-    let qb = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2) * edge_towards(-Vector3::z());
+    let qb = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2)
+        * edge_towards(-Vector3::z());
     let (_, mode, f) = pair(qa, qb, CORE / SQRT_2, CORE / SQRT_2, [0.0, 0.0]);
     assert_eq!(mode, ContactMode::EdgeEdgeCrossed);
     // θ = 90°: a = 1/(2r), b = 0, c = 1/(2r); R′ = 2/(T ± √(T² − 4D)) = 2r; R̃ = 2r.
     assert_close(f, hertz(2.0 * R), 0.01);
     // θ = 60°, evaluated from eqs. 14–18 directly.
     let theta: f64 = PI / 3.0;
-    let qb = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta) * edge_towards(-Vector3::z());
+    let qb =
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta) * edge_towards(-Vector3::z());
     let (_, mode, f) = pair(qa, qb, CORE / SQRT_2, CORE / SQRT_2, [0.0, 0.0]);
     assert_eq!(mode, ContactMode::EdgeEdgeCrossed);
     let a = 1.0 / (2.0 * R) + theta.cos().powi(2) / (2.0 * R);
@@ -125,8 +203,18 @@ fn crossed_edges_force_is_eqs_14_to_18() {
 
 #[test]
 fn parallel_edges_force_is_the_line_contact_law() {
-    let (_, mode, f) = pair(edge_towards(Vector3::z()), edge_towards(-Vector3::z()), CORE / SQRT_2, CORE / SQRT_2, [0.3, 0.0]);
+    let (_, mode, f) = pair(
+        edge_towards(Vector3::z()),
+        edge_towards(-Vector3::z()),
+        CORE / SQRT_2,
+        CORE / SQRT_2,
+        [0.3, 0.0],
+    );
     assert_eq!(mode, ContactMode::EdgeEdgeParallel);
     // Common length: the edges (length CORE along x) overlap over CORE − 0.3.
-    assert_close(f, FRAC_PI_4 * ice_effective_modulus() * (CORE - 0.3) * DELTA, 0.01);
+    assert_close(
+        f,
+        FRAC_PI_4 * ice_effective_modulus() * (CORE - 0.3) * DELTA,
+        0.01,
+    );
 }

@@ -12,7 +12,15 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// the 1 cm gaps between layers within the first steps.
 fn pile(threads: usize) -> World {
     let (mut w, m) = world_with_threads(9.81, 0.3, 0.3, 0.0, threads);
-    add_box(&mut w, m, BodyKind::Kinematic, [40.0, 40.0, 1.0], 0.05, [0.0, 0.0, -0.5], UnitQuaternion::identity());
+    add_box(
+        &mut w,
+        m,
+        BodyKind::Kinematic,
+        [40.0, 40.0, 1.0],
+        0.05,
+        [0.0, 0.0, -0.5],
+        UnitQuaternion::identity(),
+    );
     let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut random = move || {
         seed ^= seed << 13;
@@ -24,16 +32,22 @@ fn pile(threads: usize) -> World {
     for layer in 0..5 {
         for i in 0..8 {
             for j in 0..5 {
-                let centre = [i as f64 * 2.1 - 7.35 + 0.3 * layer as f64, j as f64 * 2.1 - 4.2, 0.01 + layer as f64 * (h + 0.01) + h / 2.0];
+                let centre = [
+                    i as f64 * 2.1 - 7.35 + 0.3 * layer as f64,
+                    j as f64 * 2.1 - 4.2,
+                    0.01 + layer as f64 * (h + 0.01) + h / 2.0,
+                ];
                 let polygon: Vec<[f64; 2]> = (0..6)
                     .map(|k| {
-                        let angle = (k as f64 + 0.3 * (random() - 0.5)) * std::f64::consts::PI / 3.0;
+                        let angle =
+                            (k as f64 + 0.3 * (random() - 0.5)) * std::f64::consts::PI / 3.0;
                         let radius = 1.0 - 0.1 * random();
                         [radius * angle.cos(), radius * angle.sin()]
                     })
                     .collect();
                 let body = add_floe(&mut w, m, &polygon, h, 0.04, centre);
-                w.body_mut(body).velocity = Vector3::new(0.2 * (random() - 0.5), 0.2 * (random() - 0.5), -0.5);
+                w.body_mut(body).velocity =
+                    Vector3::new(0.2 * (random() - 0.5), 0.2 * (random() - 0.5), -0.5);
             }
         }
     }
@@ -51,7 +65,10 @@ fn bytes(state: &WorldState) -> Vec<u8> {
 /// Asserts identical bits, naming the first body that differs.
 fn assert_same(a: &World, b: &World, what: &str) {
     if bytes(&a.snapshot()) != bytes(&b.snapshot()) {
-        let first = a.bodies().iter().zip(b.bodies()).position(|(x, y)| bincode::serialize(x).unwrap() != bincode::serialize(y).unwrap());
+        let first =
+            a.bodies().iter().zip(b.bodies()).position(|(x, y)| {
+                bincode::serialize(x).unwrap() != bincode::serialize(y).unwrap()
+            });
         panic!("{what}: states differ (first differing body: {first:?})");
     }
 }
@@ -76,5 +93,9 @@ fn one_and_two_threads_give_identical_bits_and_a_restored_snapshot_continues_exa
     let state: WorldState = bincode::deserialize(&checkpoint).unwrap();
     let mut restored = World::restore(state, Some(2)).unwrap();
     restored.step_many(495).unwrap();
-    assert_same(&restored, &one, "restored run against the straight run at step 1000");
+    assert_same(
+        &restored,
+        &one,
+        "restored run against the straight run at step 1000",
+    );
 }

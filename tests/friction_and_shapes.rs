@@ -16,10 +16,26 @@ fn slide_distance(tan_alpha: f64, friction: f64, time: f64) -> f64 {
     let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), alpha);
     let normal = tilt * Vector3::z();
     let r = 0.05;
-    add_box(&mut w, m, BodyKind::Kinematic, [40.0, 40.0, 1.0], r, [0.0, 0.0, 0.0], tilt);
+    add_box(
+        &mut w,
+        m,
+        BodyKind::Kinematic,
+        [40.0, 40.0, 1.0],
+        r,
+        [0.0, 0.0, 0.0],
+        tilt,
+    );
     // Resting on the plane at the static overlap of its weight (face–face law).
     let start = Point3::from(normal * (0.5 + 0.5 - 1e-5));
-    let block = add_box(&mut w, m, BodyKind::Dynamic, [1.0; 3], r, start.coords.into(), tilt);
+    let block = add_box(
+        &mut w,
+        m,
+        BodyKind::Dynamic,
+        [1.0; 3],
+        r,
+        start.coords.into(),
+        tilt,
+    );
     let steps = (time / w.time_step()) as u64;
     w.step_many(steps).unwrap();
     let moved = w.bodies()[block as usize].position - start;
@@ -31,13 +47,19 @@ fn block_on_a_tilted_plane_sticks_below_the_friction_angle_and_slides_above() {
     // Coulomb: the block stays for tan α < μ; above it slides with a = g (sin α − μ cos α).
     let mu = 0.5;
     let stuck = slide_distance(0.4, mu, 1.0);
-    assert!(stuck < 1e-3, "block crept {stuck} m at tan α = 0.4 < μ = 0.5");
+    assert!(
+        stuck < 1e-3,
+        "block crept {stuck} m at tan α = 0.4 < μ = 0.5"
+    );
     let slid = slide_distance(0.6, mu, 1.0);
     let alpha = 0.6f64.atan();
     let expected = 0.5 * G * (alpha.sin() - mu * alpha.cos()) * 1.0;
     eprintln!("slid {slid:.4} m, Coulomb {expected:.4} m");
     // 5 %: the start-up of sliding (spring loading) and the contact's settling take a few ms.
-    assert!((slid - expected).abs() <= 0.05 * expected, "slid {slid} m, expected {expected} m");
+    assert!(
+        (slid - expected).abs() <= 0.05 * expected,
+        "slid {slid} m, expected {expected} m"
+    );
 }
 
 /// A cube core of side `a` given as triangles with face-centre and edge-midpoint points.
@@ -62,7 +84,16 @@ fn split_cube_core(a: f64) -> ConvexCore {
             let mut centre = Vector3::zeros();
             centre[axis] = sign * h;
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-            let ring: Vec<(f64, f64)> = vec![(-h, -h), (0.0, -h), (h, -h), (h, 0.0), (h, h), (0.0, h), (-h, h), (-h, 0.0)];
+            let ring: Vec<(f64, f64)> = vec![
+                (-h, -h),
+                (0.0, -h),
+                (h, -h),
+                (h, 0.0),
+                (h, h),
+                (0.0, h),
+                (-h, h),
+                (-h, 0.0),
+            ];
             for k in 0..8 {
                 let mut p = centre;
                 let mut q = centre;
@@ -70,7 +101,11 @@ fn split_cube_core(a: f64) -> ConvexCore {
                 p[v] = ring[k].1;
                 q[u] = ring[(k + 1) % 8].0;
                 q[v] = ring[(k + 1) % 8].1;
-                faces.push(vec![index(Point3::from(centre)), index(Point3::from(p)), index(Point3::from(q))]);
+                faces.push(vec![
+                    index(Point3::from(centre)),
+                    index(Point3::from(p)),
+                    index(Point3::from(q)),
+                ]);
             }
         }
     }
@@ -84,17 +119,46 @@ fn face_on_face_force_does_not_depend_on_the_face_triangulation() {
     let mut forces = Vec::new();
     for split in [false, true] {
         let (mut w, m) = world(0.0, 0.5, 0.3, 0.0);
-        add_box(&mut w, m, BodyKind::Dynamic, [1.0; 3], r, [0.0, 0.0, 0.0], UnitQuaternion::identity());
-        let core = if split { split_cube_core(0.9) } else { dilateddem::geometry::box_core(Vector3::repeat(1.0), r).unwrap() };
+        add_box(
+            &mut w,
+            m,
+            BodyKind::Dynamic,
+            [1.0; 3],
+            r,
+            [0.0, 0.0, 0.0],
+            UnitQuaternion::identity(),
+        );
+        let core = if split {
+            split_cube_core(0.9)
+        } else {
+            dilateddem::geometry::box_core(Vector3::repeat(1.0), r).unwrap()
+        };
         if split {
-            assert_eq!((core.vertices.len(), core.edges.len(), core.faces.len()), (8, 12, 6), "coplanar triangles merged");
+            assert_eq!(
+                (core.vertices.len(), core.edges.len(), core.faces.len()),
+                (8, 12, 6),
+                "coplanar triangles merged"
+            );
         }
         let (shape, _) = DilatedShape::new(core, r).unwrap();
         let s = w.add_shape(shape);
-        w.add_body(s, m, BodyKind::Dynamic, ICE_DENSITY, Point3::new(0.2, 0.1, 1.0 - delta), UnitQuaternion::identity()).unwrap();
+        w.add_body(
+            s,
+            m,
+            BodyKind::Dynamic,
+            ICE_DENSITY,
+            Point3::new(0.2, 0.1, 1.0 - delta),
+            UnitQuaternion::identity(),
+        )
+        .unwrap();
         w.evaluate_forces();
         forces.push(w.bodies()[1].force.z);
     }
     assert!(forces[0] > 0.0);
-    assert!(((forces[1] - forces[0]) / forces[0]).abs() <= 0.02, "quad faces {} N, split faces {} N", forces[0], forces[1]);
+    assert!(
+        ((forces[1] - forces[0]) / forces[0]).abs() <= 0.02,
+        "quad faces {} N, split faces {} N",
+        forces[0],
+        forces[1]
+    );
 }

@@ -164,15 +164,34 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
         if closest.distance >= reach {
             return None;
         }
-        ((closest.on_b - closest.on_a) / closest.distance, reach - closest.distance)
+        (
+            (closest.on_b - closest.on_a) / closest.distance,
+            reach - closest.distance,
+        )
     } else {
-        let (n, depth) = penetration(a.vertices, face_normals(a), edge_vectors(a), b.vertices, face_normals(b), edge_vectors(b), &a_to_b);
+        let (n, depth) = penetration(
+            a.vertices,
+            face_normals(a),
+            edge_vectors(a),
+            b.vertices,
+            face_normals(b),
+            edge_vectors(b),
+            &a_to_b,
+        );
         (n, reach + depth.max(0.0))
     };
     let t1 = any_perpendicular(&normal);
     let t2 = normal.cross(&t1);
-    let support_a = a.vertices.iter().map(|p| p.coords.dot(&normal)).fold(f64::NEG_INFINITY, f64::max);
-    let support_b = b.vertices.iter().map(|p| p.coords.dot(&normal)).fold(f64::INFINITY, f64::min);
+    let support_a = a
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(&normal))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let support_b = b
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(&normal))
+        .fold(f64::INFINITY, f64::min);
     let feature_a = band_feature(a.vertices, &normal, support_a, overlap, &t1, &t2, 1.0);
     let feature_b = band_feature(b.vertices, &normal, support_b, overlap, &t1, &t2, -1.0);
     let depth_a = depth_function(&feature_a);
@@ -182,7 +201,11 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
     let lift = |p: [f64; 2]| Point3::from(t1 * p[0] + t2 * p[1] + normal * mid_depth);
     let point_default = {
         // The middle of the overlap zone on the line of closest approach.
-        let on_a = if closest.distance > 0.0 { closest.on_a.coords } else { a.vertices[feature_a.indices[0] as usize].coords };
+        let on_a = if closest.distance > 0.0 {
+            closest.on_a.coords
+        } else {
+            a.vertices[feature_a.indices[0] as usize].coords
+        };
         [on_a.dot(&t1), on_a.dot(&t2)]
     };
     let (ra, rb) = (a.radius, b.radius);
@@ -190,18 +213,43 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
     let vertex_edge_radius = |rv: f64, re: f64| (rv * harmonic(rv, re)).sqrt();
 
     let (mode, patch, point2d) = match (feature_a.dim(), feature_b.dim()) {
-        (0, 0) => (ContactMode::VertexVertex, Patch { point_at: Point3::origin(), point_radius: harmonic(ra, rb), line: None, face: None }, point_default),
+        (0, 0) => (
+            ContactMode::VertexVertex,
+            Patch {
+                point_at: Point3::origin(),
+                point_radius: harmonic(ra, rb),
+                line: None,
+                face: None,
+            },
+            point_default,
+        ),
         (0, 1) | (1, 0) => {
-            let (vertex, edge_feature, vb, rv, re) =
-                if feature_a.dim() == 0 { (&feature_a, &feature_b, a, ra, rb) } else { (&feature_b, &feature_a, b, rb, ra) };
+            let (vertex, edge_feature, vb, rv, re) = if feature_a.dim() == 0 {
+                (&feature_a, &feature_b, a, ra, rb)
+            } else {
+                (&feature_b, &feature_a, b, rb, ra)
+            };
             let edge = [edge_feature.points[0], edge_feature.points[1]];
             let line = flattest_partial_edge(vb, vertex, &normal, overlap, &t1, &t2)
                 .and_then(|seg| parallel_line(&seg, &edge, &local, ra, rb, angle_2d(&seg, &edge)));
             let point2d = line.map_or(point_default, |(_, c)| c);
-            (ContactMode::VertexEdge, Patch { point_at: Point3::origin(), point_radius: vertex_edge_radius(rv, re), line: line.map(|l| l.0), face: None }, point2d)
+            (
+                ContactMode::VertexEdge,
+                Patch {
+                    point_at: Point3::origin(),
+                    point_radius: vertex_edge_radius(rv, re),
+                    line: line.map(|l| l.0),
+                    face: None,
+                },
+                point2d,
+            )
         }
         (0, 2) | (2, 0) => {
-            let (vertex, face, vb, rv) = if feature_a.dim() == 0 { (&feature_a, &feature_b, a, ra) } else { (&feature_b, &feature_a, b, rb) };
+            let (vertex, face, vb, rv) = if feature_a.dim() == 0 {
+                (&feature_a, &feature_b, a, ra)
+            } else {
+                (&feature_b, &feature_a, b, rb)
+            };
             let polygon = convex_polygon(face);
             let partial = flattest_partial_edge(vb, vertex, &normal, overlap, &t1, &t2);
             let line = partial.and_then(|seg| line_on_polygon(&seg, &polygon, &local));
@@ -209,28 +257,62 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
                 Some((l, c)) => (c, Some(l)),
                 None => (point_default, None),
             };
-            (ContactMode::VertexFace, Patch { point_at: Point3::origin(), point_radius: rv, line, face: None }, point2d)
+            (
+                ContactMode::VertexFace,
+                Patch {
+                    point_at: Point3::origin(),
+                    point_radius: rv,
+                    line,
+                    face: None,
+                },
+                point2d,
+            )
         }
         (1, 1) => {
             let ea = [feature_a.points[0], feature_a.points[1]];
             let eb = [feature_b.points[0], feature_b.points[1]];
-            let theta = angle_3d(&direction(a.vertices, &feature_a), &direction(b.vertices, &feature_b));
+            let theta = angle_3d(
+                &direction(a.vertices, &feature_a),
+                &direction(b.vertices, &feature_b),
+            );
             let crossed_radius = crossed_cylinder_radius(ra, rb, theta);
             let floor = vertex_edge_radius(ra.min(rb), ra.max(rb));
             // Beyond 60° the edges always cross: the crossed law is then within a factor 1.8 of
             // the vertex–edge floor, so no transition can jump by more than that.
-            let line = if theta < std::f64::consts::FRAC_PI_3 { parallel_line(&ea, &eb, &local, ra, rb, theta) } else { None };
+            let line = if theta < std::f64::consts::FRAC_PI_3 {
+                parallel_line(&ea, &eb, &local, ra, rb, theta)
+            } else {
+                None
+            };
             match line {
                 Some((l, c)) if line_is_softer(&l, overlap) => (
                     ContactMode::EdgeEdgeParallel,
-                    Patch { point_at: Point3::origin(), point_radius: floor, line: Some(l), face: None },
+                    Patch {
+                        point_at: Point3::origin(),
+                        point_radius: floor,
+                        line: Some(l),
+                        face: None,
+                    },
                     c,
                 ),
-                _ => (ContactMode::EdgeEdgeCrossed, Patch { point_at: Point3::origin(), point_radius: crossed_radius, line: None, face: None }, point_default),
+                _ => (
+                    ContactMode::EdgeEdgeCrossed,
+                    Patch {
+                        point_at: Point3::origin(),
+                        point_radius: crossed_radius,
+                        line: None,
+                        face: None,
+                    },
+                    point_default,
+                ),
             }
         }
         (1, 2) | (2, 1) => {
-            let (edge, face, rv) = if feature_a.dim() == 1 { (&feature_a, &feature_b, ra) } else { (&feature_b, &feature_a, rb) };
+            let (edge, face, rv) = if feature_a.dim() == 1 {
+                (&feature_a, &feature_b, ra)
+            } else {
+                (&feature_b, &feature_a, rb)
+            };
             let polygon = convex_polygon(face);
             let seg = [edge.points[0], edge.points[1]];
             let line = line_on_polygon(&seg, &polygon, &local);
@@ -238,7 +320,16 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
                 Some((l, c)) => (c, Some(l)),
                 None => (point_default, None),
             };
-            (ContactMode::EdgeFace, Patch { point_at: Point3::origin(), point_radius: rv, line, face: None }, point2d)
+            (
+                ContactMode::EdgeFace,
+                Patch {
+                    point_at: Point3::origin(),
+                    point_radius: rv,
+                    line,
+                    face: None,
+                },
+                point2d,
+            )
         }
         _ => {
             let pa = convex_polygon(&feature_a);
@@ -249,9 +340,27 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
                 Some((mut face, centroid, edge_centroid)) => {
                     face.centroid = lift(centroid);
                     face.deepest_edge.centroid = lift(edge_centroid);
-                    (ContactMode::FaceFace, Patch { point_at: Point3::origin(), point_radius: ra.min(rb), line: Some(face.deepest_edge), face: Some(face) }, centroid)
+                    (
+                        ContactMode::FaceFace,
+                        Patch {
+                            point_at: Point3::origin(),
+                            point_radius: ra.min(rb),
+                            line: Some(face.deepest_edge),
+                            face: Some(face),
+                        },
+                        centroid,
+                    )
                 }
-                None => (ContactMode::FaceFace, Patch { point_at: Point3::origin(), point_radius: ra.min(rb), line: None, face: None }, point_default),
+                None => (
+                    ContactMode::FaceFace,
+                    Patch {
+                        point_at: Point3::origin(),
+                        point_radius: ra.min(rb),
+                        line: None,
+                        face: None,
+                    },
+                    point_default,
+                ),
             }
         }
     };
@@ -262,12 +371,20 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
             line.centroid = lift(point2d);
         }
     }
-    Some(ContactGeometry { normal, point: lift(point2d), overlap, mode, patch })
+    Some(ContactGeometry {
+        normal,
+        point: lift(point2d),
+        overlap,
+        mode,
+        patch,
+    })
 }
 
 fn edge_vectors<'a>(v: &BodyView<'a>) -> impl Iterator<Item = Vector3<f64>> + Clone + 'a {
     let (verts, core) = (v.vertices, v.core);
-    core.edges.iter().map(move |e| verts[e.vertices[1] as usize] - verts[e.vertices[0] as usize])
+    core.edges
+        .iter()
+        .map(move |e| verts[e.vertices[1] as usize] - verts[e.vertices[0] as usize])
 }
 
 fn face_normals<'a>(v: &BodyView<'a>) -> impl Iterator<Item = Vector3<f64>> + 'a {
@@ -281,11 +398,25 @@ fn face_normals<'a>(v: &BodyView<'a>) -> impl Iterator<Item = Vector3<f64>> + 'a
 /// Whether the line law is softer than the crossed-cylinder law at this overlap (E* cancels):
 /// (π/4) L δ̄ < (4/3) √R̃ δ^{3/2}.
 pub fn line_is_softer(line: &LinePatch, overlap: f64) -> bool {
-    std::f64::consts::FRAC_PI_4 * line.length * line.mean_overlap < 4.0 / 3.0 * line.crossed_radius.sqrt() * overlap.powf(1.5)
+    std::f64::consts::FRAC_PI_4 * line.length * line.mean_overlap
+        < 4.0 / 3.0 * line.crossed_radius.sqrt() * overlap.powf(1.5)
 }
 
-fn band_feature(vertices: &[Point3<f64>], normal: &Vector3<f64>, support: f64, overlap: f64, t1: &Vector3<f64>, t2: &Vector3<f64>, sign: f64) -> Feature {
-    let mut f = Feature { count: 0, points: [[0.0; 2]; MAX_FEATURE], depths: [0.0; MAX_FEATURE], indices: [0; MAX_FEATURE] };
+fn band_feature(
+    vertices: &[Point3<f64>],
+    normal: &Vector3<f64>,
+    support: f64,
+    overlap: f64,
+    t1: &Vector3<f64>,
+    t2: &Vector3<f64>,
+    sign: f64,
+) -> Feature {
+    let mut f = Feature {
+        count: 0,
+        points: [[0.0; 2]; MAX_FEATURE],
+        depths: [0.0; MAX_FEATURE],
+        indices: [0; MAX_FEATURE],
+    };
     // Deepest first, so the deepest vertex is always kept.
     let mut order: [(f64, u32); 256] = [(0.0, 0); 256];
     let mut n = 0;
@@ -310,7 +441,9 @@ fn band_feature(vertices: &[Point3<f64>], normal: &Vector3<f64>, support: f64, o
         let (i, p) = vertices
             .iter()
             .enumerate()
-            .max_by(|x, y| (sign * x.1.coords.dot(normal)).total_cmp(&(sign * y.1.coords.dot(normal))))
+            .max_by(|x, y| {
+                (sign * x.1.coords.dot(normal)).total_cmp(&(sign * y.1.coords.dot(normal)))
+            })
             .expect("cores have vertices");
         f.points[0] = [p.coords.dot(t1), p.coords.dot(t2)];
         f.indices[0] = i as u32;
@@ -332,7 +465,11 @@ fn depth_function(f: &Feature) -> Affine {
                 return Affine([f.depths[0], 0.0, 0.0]);
             }
             let slope = (f.depths[1] - f.depths[0]) / dd;
-            Affine([f.depths[0] - slope * (d[0] * p[0] + d[1] * p[1]), slope * d[0], slope * d[1]])
+            Affine([
+                f.depths[0] - slope * (d[0] * p[0] + d[1] * p[1]),
+                slope * d[0],
+                slope * d[1],
+            ])
         }
         _ => {
             // Least squares in centred coordinates.
@@ -373,7 +510,10 @@ struct Polygon {
 
 impl Polygon {
     fn empty() -> Self {
-        Self { count: 0, points: [[0.0; 2]; 2 * MAX_FEATURE + 8] }
+        Self {
+            count: 0,
+            points: [[0.0; 2]; 2 * MAX_FEATURE + 8],
+        }
     }
     fn push(&mut self, p: [f64; 2]) {
         if self.count < self.points.len() {
@@ -399,8 +539,14 @@ fn convex_polygon(f: &Feature) -> Polygon {
     for pass in 0..2 {
         let start = hull.count;
         for k in 0..pts.len() {
-            let p = if pass == 0 { pts[k] } else { pts[pts.len() - 1 - k] };
-            while hull.count >= start + 2 && cross2(hull.points[hull.count - 2], hull.points[hull.count - 1], p) <= 0.0 {
+            let p = if pass == 0 {
+                pts[k]
+            } else {
+                pts[pts.len() - 1 - k]
+            };
+            while hull.count >= start + 2
+                && cross2(hull.points[hull.count - 2], hull.points[hull.count - 1], p) <= 0.0
+            {
                 hull.count -= 1;
             }
             hull.push(p);
@@ -459,7 +605,11 @@ fn clip_half_plane(poly: &Polygon, value: &impl Fn([f64; 2]) -> f64) -> Polygon 
 }
 
 /// Area, overlap-weighted centroid and mean overlap of a polygon patch with affine overlap.
-fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) -> Option<(FacePatch, [f64; 2], [f64; 2])> {
+fn face_patch(
+    poly: &Polygon,
+    local: &impl Fn([f64; 2]) -> f64,
+    overlap: f64,
+) -> Option<(FacePatch, [f64; 2], [f64; 2])> {
     let s = poly.pts();
     if s.len() < 3 {
         return None;
@@ -480,22 +630,46 @@ fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) ->
     if area <= 0.0 || load <= 0.0 {
         return None;
     }
-    let min_overlap = s.iter().map(|&p| local(p)).fold(f64::INFINITY, f64::min).max(0.0);
+    let min_overlap = s
+        .iter()
+        .map(|&p| local(p))
+        .fold(f64::INFINITY, f64::min)
+        .max(0.0);
     // Deepest polygon edge: the one with the largest mean overlap.
     let mut deepest_centroid = [0.0; 2];
-    let mut deepest = LinePatch { length: 0.0, mean_overlap: 0.0, crossed_radius: f64::INFINITY, centroid: Point3::origin() };
+    let mut deepest = LinePatch {
+        length: 0.0,
+        mean_overlap: 0.0,
+        crossed_radius: f64::INFINITY,
+        centroid: Point3::origin(),
+    };
     for i in 0..s.len() {
         let (p, q) = (s[i], s[(i + 1) % s.len()]);
         let mean = 0.5 * (local(p).max(0.0) + local(q).max(0.0));
         if mean > deepest.mean_overlap {
             let (op, oq) = (local(p).max(0.0), local(q).max(0.0));
-            let w = if op + oq > 0.0 { (op + 2.0 * oq) / (3.0 * (op + oq)) } else { 0.5 };
-            deepest = LinePatch { length: (q[0] - p[0]).hypot(q[1] - p[1]), mean_overlap: mean, crossed_radius: f64::INFINITY, centroid: Point3::origin() };
+            let w = if op + oq > 0.0 {
+                (op + 2.0 * oq) / (3.0 * (op + oq))
+            } else {
+                0.5
+            };
+            deepest = LinePatch {
+                length: (q[0] - p[0]).hypot(q[1] - p[1]),
+                mean_overlap: mean,
+                crossed_radius: f64::INFINITY,
+                centroid: Point3::origin(),
+            };
             deepest_centroid = [p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])];
         }
     }
     Some((
-        FacePatch { area, mean_overlap: load / area, flatness: (min_overlap / overlap).clamp(0.0, 1.0), deepest_edge: deepest, centroid: Point3::origin() },
+        FacePatch {
+            area,
+            mean_overlap: load / area,
+            flatness: (min_overlap / overlap).clamp(0.0, 1.0),
+            deepest_edge: deepest,
+            centroid: Point3::origin(),
+        },
         [mu / load, mv / load],
         deepest_centroid,
     ))
@@ -503,7 +677,11 @@ fn face_patch(poly: &Polygon, local: &impl Fn([f64; 2]) -> f64, overlap: f64) ->
 
 /// The part of segment `seg` inside convex `polygon` where the local overlap is positive,
 /// as a line patch and its overlap-weighted centroid.
-fn line_on_polygon(seg: &[[f64; 2]; 2], polygon: &Polygon, local: &impl Fn([f64; 2]) -> f64) -> Option<(LinePatch, [f64; 2])> {
+fn line_on_polygon(
+    seg: &[[f64; 2]; 2],
+    polygon: &Polygon,
+    local: &impl Fn([f64; 2]) -> f64,
+) -> Option<(LinePatch, [f64; 2])> {
     let (p, q) = (seg[0], seg[1]);
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     let c = polygon.pts();
@@ -531,7 +709,14 @@ fn clip_interval(dp: f64, dq: f64, t0: &mut f64, t1: &mut f64) {
     }
 }
 
-fn segment_patch(p: [f64; 2], q: [f64; 2], t0: f64, t1: f64, local: &impl Fn([f64; 2]) -> f64, crossed_radius: f64) -> Option<(LinePatch, [f64; 2])> {
+fn segment_patch(
+    p: [f64; 2],
+    q: [f64; 2],
+    t0: f64,
+    t1: f64,
+    local: &impl Fn([f64; 2]) -> f64,
+    crossed_radius: f64,
+) -> Option<(LinePatch, [f64; 2])> {
     if t1 <= t0 {
         return None;
     }
@@ -545,7 +730,15 @@ fn segment_patch(p: [f64; 2], q: [f64; 2], t0: f64, t1: f64, local: &impl Fn([f6
     // Centroid of a linearly varying load on [s0, s1].
     let w = (o0 + 2.0 * o1) / (3.0 * (o0 + o1));
     let centroid = [s0[0] + w * (s1[0] - s0[0]), s0[1] + w * (s1[1] - s0[1])];
-    Some((LinePatch { length, mean_overlap: 0.5 * (o0 + o1), crossed_radius, centroid: Point3::origin() }, centroid))
+    Some((
+        LinePatch {
+            length,
+            mean_overlap: 0.5 * (o0 + o1),
+            crossed_radius,
+            centroid: Point3::origin(),
+        },
+        centroid,
+    ))
 }
 
 /// Common part of two nearly parallel segments, measured along the first one.
@@ -608,15 +801,30 @@ fn angle_2d(a: &[[f64; 2]; 2], b: &[[f64; 2]; 2]) -> f64 {
 
 /// For a vertex feature: the part of its flattest incident core edge that still overlaps,
 /// as a 2D segment starting at the vertex.
-fn flattest_partial_edge(body: &BodyView, vertex: &Feature, normal: &Vector3<f64>, overlap: f64, t1: &Vector3<f64>, t2: &Vector3<f64>) -> Option<[[f64; 2]; 2]> {
+fn flattest_partial_edge(
+    body: &BodyView,
+    vertex: &Feature,
+    normal: &Vector3<f64>,
+    overlap: f64,
+    t1: &Vector3<f64>,
+    t2: &Vector3<f64>,
+) -> Option<[[f64; 2]; 2]> {
     let v = vertex.indices[0] as usize;
-    let sign = if (body.vertices[v] - body.centre).dot(normal) >= 0.0 { 1.0 } else { -1.0 };
+    let sign = if (body.vertices[v] - body.centre).dot(normal) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
     let p = body.vertices[v];
     let depth_v = vertex.depths[0];
     let mut best: Option<(f64, Vector3<f64>)> = None;
     for &e in body.core.vertex_edges.get(v)? {
         let edge = body.core.edges[e as usize];
-        let other = if edge.vertices[0] as usize == v { edge.vertices[1] } else { edge.vertices[0] };
+        let other = if edge.vertices[0] as usize == v {
+            edge.vertices[1]
+        } else {
+            edge.vertices[0]
+        };
         let dir = body.vertices[other as usize] - p;
         let length = dir.norm();
         if length <= 0.0 {
@@ -625,11 +833,14 @@ fn flattest_partial_edge(body: &BodyView, vertex: &Feature, normal: &Vector3<f64
         // Depth grows along the edge at this rate (per metre).
         let rate = (-sign * dir.dot(normal) / length).max(1e-12);
         let reach = ((overlap - depth_v) / rate).min(length);
-        if reach > 0.0 && best.map_or(true, |b| reach > b.0) {
+        if reach > 0.0 && best.is_none_or(|b| reach > b.0) {
             best = Some((reach, dir / length));
         }
     }
     let (reach, unit) = best?;
     let end = p + unit * reach;
-    Some([[p.coords.dot(t1), p.coords.dot(t2)], [end.coords.dot(t1), end.coords.dot(t2)]])
+    Some([
+        [p.coords.dot(t1), p.coords.dot(t2)],
+        [end.coords.dot(t1), end.coords.dot(t2)],
+    ])
 }

@@ -46,12 +46,24 @@ fn support(vertices: &[Point3<f64>], direction: &Vector3<f64>) -> Vector3<f64> {
 /// Closest points of the convex hulls of `a` and `b` (world-frame vertices; each non-empty).
 /// `initial_direction` seeds the search (for instance the centre-to-centre vector from A to B).
 /// Returns distance 0 when the hulls overlap.
-pub fn closest_points(a: &[Point3<f64>], b: &[Point3<f64>], initial_direction: &Vector3<f64>) -> ClosestPoints {
-    let mut d = if initial_direction.norm_squared() > 0.0 { -initial_direction } else { Vector3::x() };
+pub fn closest_points(
+    a: &[Point3<f64>],
+    b: &[Point3<f64>],
+    initial_direction: &Vector3<f64>,
+) -> ClosestPoints {
+    let mut d = if initial_direction.norm_squared() > 0.0 {
+        -initial_direction
+    } else {
+        Vector3::x()
+    };
     // v is the current closest point of the simplex to the origin, in A − B.
     let sa = support(a, &-d);
     let sb = support(b, &d);
-    let mut simplex = [SimplexPoint { w: sa - sb, a: sa, b: sb }; 4];
+    let mut simplex = [SimplexPoint {
+        w: sa - sb,
+        a: sa,
+        b: sb,
+    }; 4];
     let mut count = 1;
     let mut lambdas = [1.0, 0.0, 0.0, 0.0];
     let mut v = simplex[0].w;
@@ -68,7 +80,10 @@ pub fn closest_points(a: &[Point3<f64>], b: &[Point3<f64>], initial_direction: &
         if vv - v.dot(&w) <= 1e-12 * vv {
             break;
         }
-        if simplex[..count].iter().any(|p| (p.w - w).norm_squared() <= 1e-24 * vv.max(1e-30)) {
+        if simplex[..count]
+            .iter()
+            .any(|p| (p.w - w).norm_squared() <= 1e-24 * vv.max(1e-30))
+        {
             break;
         }
         simplex[count] = SimplexPoint { w, a: sa, b: sb };
@@ -91,14 +106,22 @@ pub fn closest_points(a: &[Point3<f64>], b: &[Point3<f64>], initial_direction: &
         on_b += simplex[k].b * lambdas[k];
     }
     let distance = (on_b - on_a).norm();
-    ClosestPoints { on_a: Point3::from(on_a), on_b: Point3::from(on_b), distance }
+    ClosestPoints {
+        on_a: Point3::from(on_a),
+        on_b: Point3::from(on_b),
+        distance,
+    }
 }
 
 /// Replaces the simplex by its smallest sub-simplex containing the point closest to the
 /// origin; returns the new size and that point; `lambdas` are its barycentric weights.
 /// Every subset that holds the newest point is tried (the closest point always involves it);
 /// no allocation.
-fn reduce_simplex(s: &mut [SimplexPoint; 4], count: usize, lambdas: &mut [f64; 4]) -> (usize, Vector3<f64>) {
+fn reduce_simplex(
+    s: &mut [SimplexPoint; 4],
+    count: usize,
+    lambdas: &mut [f64; 4],
+) -> (usize, Vector3<f64>) {
     let newest = count - 1;
     let mut best_dist = f64::INFINITY;
     let mut best_idx = [newest, 0, 0, 0];
@@ -172,9 +195,14 @@ fn barycentric_closest(pts: &[Vector3<f64>]) -> Option<[f64; 4]> {
             Some([1.0 - u - w, u, w, 0.0])
         }
         4 => {
-            let m = nalgebra::Matrix3::from_columns(&[pts[1] - pts[0], pts[2] - pts[0], pts[3] - pts[0]]);
+            let m = nalgebra::Matrix3::from_columns(&[
+                pts[1] - pts[0],
+                pts[2] - pts[0],
+                pts[3] - pts[0],
+            ]);
             let det = m.determinant();
-            let scale = (pts[1] - pts[0]).norm() * (pts[2] - pts[0]).norm() * (pts[3] - pts[0]).norm();
+            let scale =
+                (pts[1] - pts[0]).norm() * (pts[2] - pts[0]).norm() * (pts[3] - pts[0]).norm();
             if det.abs() <= 1e-12 * scale {
                 return None;
             }
@@ -197,7 +225,14 @@ pub fn penetration(
     b_edges: impl Iterator<Item = Vector3<f64>> + Clone,
     a_to_b: &Vector3<f64>,
 ) -> (Vector3<f64>, f64) {
-    let mut best = (if a_to_b.norm() > 0.0 { a_to_b.normalize() } else { Vector3::z() }, f64::INFINITY);
+    let mut best = (
+        if a_to_b.norm() > 0.0 {
+            a_to_b.normalize()
+        } else {
+            Vector3::z()
+        },
+        f64::INFINITY,
+    );
     let mut test = |axis: Vector3<f64>| {
         let n = axis.norm();
         if n < 1e-9 {
@@ -207,8 +242,14 @@ pub fn penetration(
         if axis.dot(a_to_b) < 0.0 {
             axis = -axis;
         }
-        let max_a = a.iter().map(|p| p.coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
-        let min_b = b.iter().map(|p| p.coords.dot(&axis)).fold(f64::INFINITY, f64::min);
+        let max_a = a
+            .iter()
+            .map(|p| p.coords.dot(&axis))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let min_b = b
+            .iter()
+            .map(|p| p.coords.dot(&axis))
+            .fold(f64::INFINITY, f64::min);
         let depth = max_a - min_b;
         if depth < best.1 {
             best = (axis, depth);

@@ -4,4 +4,6 @@ pub mod broad_phase;
 pub mod contact_geometry;
 pub mod core_distance;
 
-pub use contact_geometry::{contact_geometry, BodyView, ContactGeometry, ContactMode, FacePatch, LinePatch, Patch};
+pub use contact_geometry::{
+    contact_geometry, BodyView, ContactGeometry, ContactMode, FacePatch, LinePatch, Patch,
+};

@@ -31,12 +31,22 @@ pub struct Material {
 impl Material {
     /// Sea ice as in the scenario defaults (interfaces.md): E = 1 GPa, ν = 0.3, μ = 0.1, e = 0.1.
     pub fn sea_ice() -> Self {
-        Self { youngs_modulus: 1.0e9, poisson_ratio: 0.3, friction: 0.1, restitution: 0.1 }
+        Self {
+            youngs_modulus: 1.0e9,
+            poisson_ratio: 0.3,
+            friction: 0.1,
+            restitution: 0.1,
+        }
     }
 
     /// Steel as in the structure defaults: E = 200 GPa, ν = 0.3, μ = 0.15 against ice.
     pub fn steel() -> Self {
-        Self { youngs_modulus: 2.0e11, poisson_ratio: 0.3, friction: 0.15, restitution: 0.1 }
+        Self {
+            youngs_modulus: 2.0e11,
+            poisson_ratio: 0.3,
+            friction: 0.15,
+            restitution: 0.1,
+        }
     }
 
     /// (1 − ν²)/E, 1/Pa.
@@ -70,7 +80,13 @@ impl PairParameters {
     /// Pair of two materials. `structure_friction`: when one body is a structure its
     /// `friction` (mubed) is the pair's; otherwise the mean of the two. The restitution is the
     /// smaller of the two (the more dissipative body governs).
-    pub fn new(a: &Material, b: &Material, one_is_structure: Option<&Material>, law: ContactLaw, reference_overlap: f64) -> Self {
+    pub fn new(
+        a: &Material,
+        b: &Material,
+        one_is_structure: Option<&Material>,
+        law: ContactLaw,
+        reference_overlap: f64,
+    ) -> Self {
         let effective_modulus = 1.0 / (a.compliance() + b.compliance());
         let friction = one_is_structure.map_or(0.5 * (a.friction + b.friction), |s| s.friction);
         let e = a.restitution.min(b.restitution);

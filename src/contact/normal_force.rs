@@ -48,7 +48,11 @@ pub struct NormalForce {
 fn point_law(radius: f64, overlap: f64, p: &PairParameters) -> (f64, f64, bool) {
     let k = 4.0 / 3.0 * p.effective_modulus * radius.max(0.0).sqrt();
     match p.law {
-        ContactLaw::Hertz => (k * overlap * overlap.sqrt(), 1.5 * k * overlap.sqrt(), false),
+        ContactLaw::Hertz => (
+            k * overlap * overlap.sqrt(),
+            1.5 * k * overlap.sqrt(),
+            false,
+        ),
         ContactLaw::Linear => {
             let secant = k * p.reference_overlap.sqrt();
             (secant * overlap, secant, true)
@@ -71,7 +75,11 @@ fn line_law(line: &LinePatch, overlap: f64, p: &PairParameters) -> (f64, f64, bo
 
 /// Elastic force, stiffness, linearity and point of action of the patch: max(point, line),
 /// blended with the face law.
-pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f64, bool, Point3<f64>) {
+pub fn elastic_force(
+    patch: &Patch,
+    overlap: f64,
+    p: &PairParameters,
+) -> (f64, f64, bool, Point3<f64>) {
     let point = point_law(patch.point_radius, overlap, p);
     let (pointline, at) = match &patch.line {
         Some(line) => {
@@ -86,12 +94,24 @@ pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f
     };
     match &patch.face {
         Some(face) => {
-            let stiffness = 2.0 * p.effective_modulus * FACE_FACE_BETA * (face.area / std::f64::consts::PI).sqrt();
+            let stiffness = 2.0
+                * p.effective_modulus
+                * FACE_FACE_BETA
+                * (face.area / std::f64::consts::PI).sqrt();
             let s = face.flatness;
             let (face_force, rest) = (s * stiffness * face.mean_overlap, (1.0 - s) * pointline.0);
             let force = face_force + rest;
-            let at = if force > 0.0 { Point3::from((face.centroid.coords * face_force + at.coords * rest) / force) } else { face.centroid };
-            (force, s * stiffness + (1.0 - s) * pointline.1, s > 0.5 || pointline.2, at)
+            let at = if force > 0.0 {
+                Point3::from((face.centroid.coords * face_force + at.coords * rest) / force)
+            } else {
+                face.centroid
+            };
+            (
+                force,
+                s * stiffness + (1.0 - s) * pointline.1,
+                s > 0.5 || pointline.2,
+                at,
+            )
         }
         None => (pointline.0, pointline.1, pointline.2, at),
     }
@@ -99,9 +119,25 @@ pub fn elastic_force(patch: &Patch, overlap: f64, p: &PairParameters) -> (f64, f
 
 /// Normal force with damping; `approach_speed` = dδ/dt (> 0 approaching), m/s;
 /// `effective_mass` m* = m₁m₂/(m₁ + m₂) (m₁ against a structure), kg.
-pub fn normal_force(patch: &Patch, overlap: f64, approach_speed: f64, effective_mass: f64, p: &PairParameters) -> NormalForce {
+pub fn normal_force(
+    patch: &Patch,
+    overlap: f64,
+    approach_speed: f64,
+    effective_mass: f64,
+    p: &PairParameters,
+) -> NormalForce {
     let (elastic, stiffness, linear, point) = elastic_force(patch, overlap, p);
-    let eta = if linear { p.damping_linear } else { p.damping_hertz };
+    let eta = if linear {
+        p.damping_linear
+    } else {
+        p.damping_hertz
+    };
     let damping = eta * (stiffness.max(0.0) * effective_mass).sqrt() * approach_speed;
-    NormalForce { magnitude: (elastic + damping).max(0.0), elastic, stiffness, linear, point }
+    NormalForce {
+        magnitude: (elastic + damping).max(0.0),
+        elastic,
+        stiffness,
+        linear,
+        point,
+    }
 }

@@ -27,15 +27,27 @@ pub fn tangential_force(
     if length > 0.0 {
         let projected = *xi - normal * normal.dot(xi);
         let pn = projected.norm();
-        *xi = if pn > 0.0 { projected * (length / pn) } else { Vector3::zeros() };
+        *xi = if pn > 0.0 {
+            projected * (length / pn)
+        } else {
+            Vector3::zeros()
+        };
     }
     let vt = relative_velocity - normal * normal.dot(relative_velocity);
     *xi += vt * dt;
     let mut force = -*xi * stiffness - vt * damping;
     let magnitude = force.norm();
     if magnitude > limit {
-        force *= if magnitude > 0.0 { limit / magnitude } else { 0.0 };
-        *xi = if stiffness > 0.0 { -(force + vt * damping) / stiffness } else { Vector3::zeros() };
+        force *= if magnitude > 0.0 {
+            limit / magnitude
+        } else {
+            0.0
+        };
+        *xi = if stiffness > 0.0 {
+            -(force + vt * damping) / stiffness
+        } else {
+            Vector3::zeros()
+        };
     }
     force
 }

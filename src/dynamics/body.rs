@@ -68,7 +68,10 @@ impl Body {
     /// Kinetic energy ½ m v² + ½ ωᵀ I ω, J (zero for kinematic bodies).
     pub fn kinetic_energy(&self) -> f64 {
         match self.kind {
-            BodyKind::Dynamic => 0.5 * self.mass * self.velocity.norm_squared() + 0.5 * self.angular_velocity.dot(&self.angular_momentum),
+            BodyKind::Dynamic => {
+                0.5 * self.mass * self.velocity.norm_squared()
+                    + 0.5 * self.angular_velocity.dot(&self.angular_momentum)
+            }
             BodyKind::Kinematic => 0.0,
         }
     }

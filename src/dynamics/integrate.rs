@@ -29,7 +29,9 @@ pub fn drift(body: &mut Body, dt: f64) {
     body.position += body.velocity * dt;
     match body.kind {
         BodyKind::Dynamic => {
-            let omega_body = |q: &UnitQuaternion<f64>, body: &Body| body.inverse_inertia * q.inverse_transform_vector(&body.angular_momentum);
+            let omega_body = |q: &UnitQuaternion<f64>, body: &Body| {
+                body.inverse_inertia * q.inverse_transform_vector(&body.angular_momentum)
+            };
             let q = body.orientation;
             let half = q * UnitQuaternion::from_scaled_axis(omega_body(&q, body) * (0.5 * dt));
             let q_new = q * UnitQuaternion::from_scaled_axis(omega_body(&half, body) * dt);
@@ -37,7 +39,9 @@ pub fn drift(body: &mut Body, dt: f64) {
         }
         BodyKind::Kinematic => {
             let spin: Vector3<f64> = body.angular_velocity * dt;
-            body.orientation = UnitQuaternion::new_normalize((UnitQuaternion::from_scaled_axis(spin) * body.orientation).into_inner());
+            body.orientation = UnitQuaternion::new_normalize(
+                (UnitQuaternion::from_scaled_axis(spin) * body.orientation).into_inner(),
+            );
         }
     }
 }

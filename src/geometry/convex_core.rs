@@ -60,7 +60,10 @@ impl ConvexCore {
     /// or points that span no volume (collinear or coplanar). Coplanarity is judged with a
     /// tolerance of 1e-9 of the point set's extent.
     pub fn from_points(points: &[Point3<f64>]) -> Result<Self, GeometryError> {
-        if let Some(index) = points.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
+        if let Some(index) = points
+            .iter()
+            .position(|p| !p.coords.iter().all(|c| c.is_finite()))
+        {
             return Err(GeometryError::NonFinite { index });
         }
         if points.len() < 4 {
@@ -70,7 +73,10 @@ impl ConvexCore {
             )));
         }
         if points.len() > MAX_CORE_POINTS {
-            return Err(GeometryError::TooManyPoints { count: points.len(), max: MAX_CORE_POINTS });
+            return Err(GeometryError::TooManyPoints {
+                count: points.len(),
+                max: MAX_CORE_POINTS,
+            });
         }
         let extent = bounding_extent(points);
         if extent <= 0.0 {
@@ -147,15 +153,23 @@ impl ConvexCore {
                     })
                 })
                 .collect();
-            faces.push(Face { vertices: loop_vertices, normal, offset });
+            faces.push(Face {
+                vertices: loop_vertices,
+                normal,
+                offset,
+            });
         }
         Self::from_faces_unchecked(vertices, faces)
     }
 
     /// Builds adjacency from merged faces; checks that every edge has exactly two faces.
-    fn from_faces_unchecked(vertices: Vec<Point3<f64>>, faces: Vec<Face>) -> Result<Self, GeometryError> {
+    fn from_faces_unchecked(
+        vertices: Vec<Point3<f64>>,
+        faces: Vec<Face>,
+    ) -> Result<Self, GeometryError> {
         let mut edges: Vec<Edge> = Vec::new();
-        let mut directed: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+        let mut directed: std::collections::HashMap<(u32, u32), u32> =
+            std::collections::HashMap::new();
         for (f, face) in faces.iter().enumerate() {
             let m = face.vertices.len();
             for i in 0..m {
@@ -171,9 +185,14 @@ impl ConvexCore {
                 let f1 = *directed.get(&(b, a)).ok_or_else(|| {
                     GeometryError::Degenerate(format!("edge {a}-{b} of the hull has only one face"))
                 })?;
-                edges.push(Edge { vertices: [a, b], faces: [f0, f1] });
+                edges.push(Edge {
+                    vertices: [a, b],
+                    faces: [f0, f1],
+                });
             } else if !directed.contains_key(&(b, a)) {
-                return Err(GeometryError::Degenerate(format!("edge {b}-{a} of the hull has only one face")));
+                return Err(GeometryError::Degenerate(format!(
+                    "edge {b}-{a} of the hull has only one face"
+                )));
             }
         }
         let mut vertex_edges = vec![Vec::new(); vertices.len()];
@@ -190,9 +209,17 @@ impl ConvexCore {
         }
         // Euler's formula for a convex polyhedron: V - E + F = 2.
         if vertices.len() + faces.len() != edges.len() + 2 {
-            return Err(GeometryError::Degenerate("the hull is not a closed convex polyhedron".into()));
+            return Err(GeometryError::Degenerate(
+                "the hull is not a closed convex polyhedron".into(),
+            ));
         }
-        Ok(Self { vertices, faces, edges, vertex_edges, vertex_faces })
+        Ok(Self {
+            vertices,
+            faces,
+            edges,
+            vertex_edges,
+            vertex_faces,
+        })
     }
 
     /// A core from vertices and face loops given by the user (any consistent orientation).
@@ -202,15 +229,21 @@ impl ConvexCore {
     pub fn from_faces(points: &[Point3<f64>], faces: &[Vec<usize>]) -> Result<Self, GeometryError> {
         let hull = Self::from_points(points)?;
         let extent = bounding_extent(points);
-        let centre = points.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / points.len() as f64;
+        let centre =
+            points.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / points.len() as f64;
         for (f, face) in faces.iter().enumerate() {
             if face.len() < 3 || face.iter().any(|&i| i >= points.len()) {
-                return Err(GeometryError::Degenerate(format!("face {f} has fewer than 3 valid vertex indices")));
+                return Err(GeometryError::Degenerate(format!(
+                    "face {f} has fewer than 3 valid vertex indices"
+                )));
             }
             let p0 = points[face[0]];
             let mut normal = Vector3::zeros();
             for i in 0..face.len() {
-                let (a, b) = (points[face[i]] - p0, points[face[(i + 1) % face.len()]] - p0);
+                let (a, b) = (
+                    points[face[i]] - p0,
+                    points[face[(i + 1) % face.len()]] - p0,
+                );
                 normal += a.cross(&b);
             }
             if normal.norm() <= 1e-12 * extent * extent {
@@ -220,7 +253,10 @@ impl ConvexCore {
             if normal.dot(&(p0.coords - centre)) < 0.0 {
                 normal = -normal;
             }
-            if let Some(index) = points.iter().position(|p| normal.dot(&(p - p0)) > 1e-7 * extent) {
+            if let Some(index) = points
+                .iter()
+                .position(|p| normal.dot(&(p - p0)) > 1e-7 * extent)
+            {
                 return Err(GeometryError::NonConvex { index });
             }
         }
@@ -229,7 +265,11 @@ impl ConvexCore {
 
     /// Core volume V_c, m³ (divergence theorem over the faces).
     pub fn volume(&self) -> f64 {
-        self.faces.iter().map(|f| f.offset * self.face_area(f)).sum::<f64>() / 3.0
+        self.faces
+            .iter()
+            .map(|f| f.offset * self.face_area(f))
+            .sum::<f64>()
+            / 3.0
     }
 
     /// Area of one face, m².
@@ -237,7 +277,8 @@ impl ConvexCore {
         let p0 = self.vertices[face.vertices[0] as usize];
         let mut twice = Vector3::zeros();
         for w in face.vertices.windows(2).skip(1) {
-            twice += (self.vertices[w[0] as usize] - p0).cross(&(self.vertices[w[1] as usize] - p0));
+            twice +=
+                (self.vertices[w[0] as usize] - p0).cross(&(self.vertices[w[1] as usize] - p0));
         }
         0.5 * twice.dot(&face.normal)
     }
@@ -255,18 +296,28 @@ impl ConvexCore {
     /// Exterior angle π − θ_e of an edge (θ_e the interior dihedral angle), rad:
     /// the angle between the outward normals of its two faces.
     pub fn edge_exterior_angle(&self, edge: &Edge) -> f64 {
-        let (n0, n1) = (&self.faces[edge.faces[0] as usize].normal, &self.faces[edge.faces[1] as usize].normal);
+        let (n0, n1) = (
+            &self.faces[edge.faces[0] as usize].normal,
+            &self.faces[edge.faces[1] as usize].normal,
+        );
         n0.cross(n1).norm().atan2(n0.dot(n1))
     }
 
     /// Integral mean curvature M_c = ½ Σ_edges L_e (π − θ_e), m (the Steiner formula's r² term).
     pub fn mean_curvature_integral(&self) -> f64 {
-        0.5 * self.edges.iter().map(|e| self.edge_length(e) * self.edge_exterior_angle(e)).sum::<f64>()
+        0.5 * self
+            .edges
+            .iter()
+            .map(|e| self.edge_length(e) * self.edge_exterior_angle(e))
+            .sum::<f64>()
     }
 
     /// Largest distance of a vertex from the body-frame origin, m.
     pub fn bounding_radius(&self) -> f64 {
-        self.vertices.iter().map(|v| v.coords.norm()).fold(0.0, f64::max)
+        self.vertices
+            .iter()
+            .map(|v| v.coords.norm())
+            .fold(0.0, f64::max)
     }
 
     /// Mean distance from the body-frame origin to the vertices, m (r_eff of physics eq. 9).
@@ -299,11 +350,18 @@ fn bounding_extent(points: &[Point3<f64>]) -> f64 {
 
 /// Strictly convex hull (no collinear points) of the points `on_plane`, counter-clockwise
 /// about `normal`, by Andrew's monotone chain in plane coordinates.
-fn convex_loop_on_plane(points: &[Point3<f64>], on_plane: &[usize], normal: &Vector3<f64>, tolerance: f64) -> Vec<usize> {
+fn convex_loop_on_plane(
+    points: &[Point3<f64>],
+    on_plane: &[usize],
+    normal: &Vector3<f64>,
+    tolerance: f64,
+) -> Vec<usize> {
     let u = any_perpendicular(normal);
     let w = normal.cross(&u);
-    let mut pts: Vec<(f64, f64, usize)> =
-        on_plane.iter().map(|&i| (points[i].coords.dot(&u), points[i].coords.dot(&w), i)).collect();
+    let mut pts: Vec<(f64, f64, usize)> = on_plane
+        .iter()
+        .map(|&i| (points[i].coords.dot(&u), points[i].coords.dot(&w), i))
+        .collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     pts.dedup_by(|a, b| (a.0 - b.0).abs() <= tolerance && (a.1 - b.1).abs() <= tolerance);
     let cross = |o: &(f64, f64, usize), a: &(f64, f64, usize), b: &(f64, f64, usize)| {
@@ -312,8 +370,11 @@ fn convex_loop_on_plane(points: &[Point3<f64>], on_plane: &[usize], normal: &Vec
     let mut hull: Vec<(f64, f64, usize)> = Vec::new();
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64, usize)>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &(f64, f64, usize)>> = if pass == 0 {
+            Box::new(pts.iter())
+        } else {
+            Box::new(pts.iter().rev())
+        };
         for p in iter {
             while hull.len() >= start + 2 {
                 let (o, a) = (&hull[hull.len() - 2], &hull[hull.len() - 1]);
@@ -333,6 +394,10 @@ fn convex_loop_on_plane(points: &[Point3<f64>], on_plane: &[usize], normal: &Vec
 
 /// A unit vector perpendicular to `n` (n a unit vector).
 pub fn any_perpendicular(n: &Vector3<f64>) -> Vector3<f64> {
-    let helper = if n.x.abs() < 0.6 { Vector3::x() } else { Vector3::y() };
+    let helper = if n.x.abs() < 0.6 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     n.cross(&helper).normalize()
 }

@@ -27,7 +27,10 @@ impl DilatedShape {
     ///
     /// Returns the shape in its centroidal body frame and the position of the dilated
     /// centroid in the frame `core` was given in (where to place the body), m.
-    pub fn new(core: ConvexCore, dilation_radius: f64) -> Result<(Self, Vector3<f64>), GeometryError> {
+    pub fn new(
+        core: ConvexCore,
+        dilation_radius: f64,
+    ) -> Result<(Self, Vector3<f64>), GeometryError> {
         if !(dilation_radius.is_finite() && dilation_radius >= 0.0) {
             return Err(GeometryError::InvalidValue(format!(
                 "dilation radius must be finite and ≥ 0, got {dilation_radius}"
@@ -38,7 +41,13 @@ impl DilatedShape {
         let core = core.translated(&-centroid);
         let bounding_radius = core.bounding_radius() + dilation_radius;
         Ok((
-            Self { core, dilation_radius, volume: props.volume, unit_inertia: props.inertia, bounding_radius },
+            Self {
+                core,
+                dilation_radius,
+                volume: props.volume,
+                unit_inertia: props.inertia,
+                bounding_radius,
+            },
             centroid,
         ))
     }

@@ -16,27 +16,80 @@ pub fn world(gravity: f64, restitution: f64, friction: f64, time_step: f64) -> (
 }
 
 /// The same with `threads` workers.
-pub fn world_with_threads(gravity: f64, restitution: f64, friction: f64, time_step: f64, threads: usize) -> (World, u32) {
-    let settings = WorldSettings { gravity: Vector3::new(0.0, 0.0, -gravity), time_step, threads, ..WorldSettings::default() };
+pub fn world_with_threads(
+    gravity: f64,
+    restitution: f64,
+    friction: f64,
+    time_step: f64,
+    threads: usize,
+) -> (World, u32) {
+    let settings = WorldSettings {
+        gravity: Vector3::new(0.0, 0.0, -gravity),
+        time_step,
+        threads,
+        ..WorldSettings::default()
+    };
     let mut w = World::new(settings).unwrap();
-    let m = w.add_material(Material { youngs_modulus: 1.0e9, poisson_ratio: 0.3, friction, restitution }).unwrap();
+    let m = w
+        .add_material(Material {
+            youngs_modulus: 1.0e9,
+            poisson_ratio: 0.3,
+            friction,
+            restitution,
+        })
+        .unwrap();
     (w, m)
 }
 
 /// Adds a dilated box of outer `size` and dilation radius `r`.
-pub fn add_box(w: &mut World, material: u32, kind: BodyKind, size: [f64; 3], r: f64, position: [f64; 3], orientation: UnitQuaternion<f64>) -> u32 {
+pub fn add_box(
+    w: &mut World,
+    material: u32,
+    kind: BodyKind,
+    size: [f64; 3],
+    r: f64,
+    position: [f64; 3],
+    orientation: UnitQuaternion<f64>,
+) -> u32 {
     let (shape, _) = DilatedShape::new(box_core(Vector3::from(size), r).unwrap(), r).unwrap();
     let s = w.add_shape(shape);
-    w.add_body(s, material, kind, ICE_DENSITY, Point3::from(position), orientation).unwrap()
+    w.add_body(
+        s,
+        material,
+        kind,
+        ICE_DENSITY,
+        Point3::from(position),
+        orientation,
+    )
+    .unwrap()
 }
 
 /// Adds a floe prism of planform `polygon`, thickness `h`, dilation `r` centred at `centre`.
-pub fn add_floe(w: &mut World, material: u32, polygon: &[[f64; 2]], h: f64, r: f64, centre: [f64; 3]) -> u32 {
+pub fn add_floe(
+    w: &mut World,
+    material: u32,
+    polygon: &[[f64; 2]],
+    h: f64,
+    r: f64,
+    centre: [f64; 3],
+) -> u32 {
     let core = floe_prism_core(polygon, h, r).unwrap();
     let (shape, centroid) = DilatedShape::new(core, r).unwrap();
     let s = w.add_shape(shape);
-    let p = Point3::new(centre[0] + centroid.x, centre[1] + centroid.y, centre[2] + centroid.z);
-    w.add_body(s, material, BodyKind::Dynamic, ICE_DENSITY, p, UnitQuaternion::identity()).unwrap()
+    let p = Point3::new(
+        centre[0] + centroid.x,
+        centre[1] + centroid.y,
+        centre[2] + centroid.z,
+    );
+    w.add_body(
+        s,
+        material,
+        BodyKind::Dynamic,
+        ICE_DENSITY,
+        p,
+        UnitQuaternion::identity(),
+    )
+    .unwrap()
 }
 
 /// Effective modulus of two ice bodies (E = 1 GPa, ν = 0.3): 1/E* = 2(1 − ν²)/E.
