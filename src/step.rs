@@ -20,7 +20,8 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use crate::collision::broad_phase::skin_exceeded;
-use crate::collision::{contact_geometry, BodyView};
+use crate::collision::contact_geometry::{contact_or_separation, separated_along};
+use crate::collision::BodyView;
 use crate::contact::{normal_force, tangential_force};
 use crate::dynamics::integrate::{drift, kick};
 use crate::dynamics::BodyKind;
@@ -248,7 +249,23 @@ impl World {
                         radius: sb.dilation_radius,
                         centre: bb.position,
                     };
-                    contact_geometry(&view_a, &view_b)
+                    // Exact early-out: still separated along last step's axis.
+                    if c.separating_axis != Vector3::zeros()
+                        && separated_along(&view_a, &view_b, &c.separating_axis)
+                    {
+                        None
+                    } else {
+                        match contact_or_separation(&view_a, &view_b) {
+                            Ok(g) => {
+                                c.separating_axis = Vector3::zeros();
+                                Some(g)
+                            }
+                            Err(axis) => {
+                                c.separating_axis = axis;
+                                None
+                            }
+                        }
+                    }
                 };
                 let Some(g) = geometry else {
                     c.spring = Vector3::zeros();

@@ -64,6 +64,9 @@ pub struct Contact {
     pub force: Vector3<f64>,
     /// Contact point, world frame, m.
     pub point: Point3<f64>,
+    /// While apart: the unit direction between the closest cores found last (A to B), used
+    /// to skip the narrow phase while the pair stays separated along it; zero otherwise.
+    pub separating_axis: Vector3<f64>,
 }
 
 impl Contact {
@@ -76,6 +79,7 @@ impl Contact {
             overlap: 0.0,
             force: Vector3::zeros(),
             point: Point3::origin(),
+            separating_axis: Vector3::zeros(),
         }
     }
 }

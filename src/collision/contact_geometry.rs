@@ -157,12 +157,35 @@ impl Affine {
 
 /// The contact of two dilated bodies, or None when they do not overlap.
 pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
+    contact_or_separation(a, b).ok()
+}
+
+/// Whether the support planes of the two cores along the unit `axis` (from A to B) are more
+/// than r_A + r_B apart: then the bodies cannot touch (any axis gives a lower bound of the
+/// core distance). A cheap exact early-out with the axis of the previous step.
+pub fn separated_along(a: &BodyView, b: &BodyView, axis: &Vector3<f64>) -> bool {
+    let max_a = a
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(axis))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let min_b = b
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(axis))
+        .fold(f64::INFINITY, f64::min);
+    min_b - max_a > a.radius + b.radius
+}
+
+/// The contact of two dilated bodies, or, when they do not overlap, the unit direction of
+/// their closest cores (from A to B), which [`separated_along`] can test again next step.
+pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeometry, Vector3<f64>> {
     let a_to_b = b.centre - a.centre;
     let closest = closest_points(a.vertices, b.vertices, &a_to_b);
     let reach = a.radius + b.radius;
     let (normal, overlap) = if closest.distance > 1e-12 * (1.0 + a_to_b.norm()) {
         if closest.distance >= reach {
-            return None;
+            return Err((closest.on_b - closest.on_a) / closest.distance);
         }
         (
             (closest.on_b - closest.on_a) / closest.distance,
@@ -371,7 +394,7 @@ pub fn contact_geometry(a: &BodyView, b: &BodyView) -> Option<ContactGeometry> {
             line.centroid = lift(point2d);
         }
     }
-    Some(ContactGeometry {
+    Ok(ContactGeometry {
         normal,
         point: lift(point2d),
         overlap,
