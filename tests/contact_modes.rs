@@ -218,3 +218,65 @@ fn parallel_edges_force_is_the_line_contact_law() {
         0.01,
     );
 }
+
+#[test]
+fn linear_law_is_the_hertz_secant_at_the_reference_overlap() {
+    // Linear option (physics §5): k_n = the mode's secant stiffness at the reference overlap
+    // δ_ref = 0.1 r (documented in World), so F(δ) = F_Hertz(δ_ref) δ/δ_ref: linear in δ and
+    // equal to Hertz at δ_ref. Reference: the definition; tolerance 1e-9 (same arithmetic).
+    use dilateddem::collision::{contact_geometry, BodyView};
+    use dilateddem::contact::{normal_force, ContactLaw, Material, PairParameters};
+    use dilateddem::geometry::{box_core, DilatedShape};
+    let (shape, _) = DilatedShape::new(box_core(Vector3::repeat(SIDE), R).unwrap(), R).unwrap();
+    let ice = Material {
+        youngs_modulus: 1.0e9,
+        poisson_ratio: 0.3,
+        friction: 0.0,
+        restitution: 0.5,
+    };
+    let reference = 0.1 * R;
+    let hertz_law = PairParameters::new(&ice, &ice, None, ContactLaw::Hertz, reference);
+    let linear_law = PairParameters::new(&ice, &ice, None, ContactLaw::Linear, reference);
+    let q = corner_towards(-Vector3::z());
+    let a_vertices: Vec<_> = shape.core.vertices.clone();
+    let force_at = |overlap: f64, law: &PairParameters| {
+        let half_diagonal = CORE * 3f64.sqrt() / 2.0;
+        let centre_b =
+            nalgebra::Point3::new(0.0, 0.0, CORE / 2.0 + half_diagonal + 2.0 * R - overlap);
+        let b_vertices: Vec<_> = shape
+            .core
+            .vertices
+            .iter()
+            .map(|v| centre_b + q * v.coords)
+            .collect();
+        let view_a = BodyView {
+            core: &shape.core,
+            vertices: &a_vertices,
+            radius: R,
+            centre: nalgebra::Point3::origin(),
+        };
+        let view_b = BodyView {
+            core: &shape.core,
+            vertices: &b_vertices,
+            radius: R,
+            centre: centre_b,
+        };
+        let g = contact_geometry(&view_a, &view_b).unwrap();
+        assert_eq!(g.mode, ContactMode::VertexFace);
+        normal_force(&g.patch, g.overlap, 0.0, 1.0, law).elastic
+    };
+    let at_reference = force_at(reference, &linear_law);
+    assert!(((at_reference - force_at(reference, &hertz_law)) / at_reference).abs() < 1e-6);
+    let doubled = force_at(2.0 * reference, &linear_law);
+    assert!(
+        (doubled / at_reference - 2.0).abs() < 1e-6,
+        "linear law: F(2δ)/F(δ) = {}",
+        doubled / at_reference
+    );
+    // Hertz is not linear: F(2δ)/F(δ) = 2^{3/2}.
+    let ratio = force_at(2.0 * reference, &hertz_law) / force_at(reference, &hertz_law);
+    assert!(
+        (ratio - 2f64.powf(1.5)).abs() < 1e-6,
+        "Hertz: F(2δ)/F(δ) = {ratio}"
+    );
+}
