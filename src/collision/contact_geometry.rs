@@ -235,6 +235,17 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
     let harmonic = |x: f64, y: f64| if x + y > 0.0 { x * y / (x + y) } else { 0.0 };
     let vertex_edge_radius = |rv: f64, re: f64| (rv * harmonic(rv, re)).sqrt();
 
+    // A point-law patch with an optional line part acting at the line's centroid.
+    let with_line = |mode, point_radius, line: Option<(LinePatch, [f64; 2])>| {
+        let point2d = line.map_or(point_default, |(_, c)| c);
+        let patch = Patch {
+            point_at: Point3::origin(),
+            point_radius,
+            line: line.map(|l| l.0),
+            face: None,
+        };
+        (mode, patch, point2d)
+    };
     let (mode, patch, point2d) = match (feature_a.dim(), feature_b.dim()) {
         (0, 0) => (
             ContactMode::VertexVertex,
@@ -255,17 +266,7 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
             let edge = [edge_feature.points[0], edge_feature.points[1]];
             let line = flattest_partial_edge(vb, vertex, &normal, overlap, &t1, &t2)
                 .and_then(|seg| parallel_line(&seg, &edge, &local, ra, rb, angle_2d(&seg, &edge)));
-            let point2d = line.map_or(point_default, |(_, c)| c);
-            (
-                ContactMode::VertexEdge,
-                Patch {
-                    point_at: Point3::origin(),
-                    point_radius: vertex_edge_radius(rv, re),
-                    line: line.map(|l| l.0),
-                    face: None,
-                },
-                point2d,
-            )
+            with_line(ContactMode::VertexEdge, vertex_edge_radius(rv, re), line)
         }
         (0, 2) | (2, 0) => {
             let (vertex, face, vb, rv) = if feature_a.dim() == 0 {
@@ -276,20 +277,7 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
             let polygon = convex_polygon(face);
             let partial = flattest_partial_edge(vb, vertex, &normal, overlap, &t1, &t2);
             let line = partial.and_then(|seg| line_on_polygon(&seg, &polygon, &local));
-            let (point2d, line) = match line {
-                Some((l, c)) => (c, Some(l)),
-                None => (point_default, None),
-            };
-            (
-                ContactMode::VertexFace,
-                Patch {
-                    point_at: Point3::origin(),
-                    point_radius: rv,
-                    line,
-                    face: None,
-                },
-                point2d,
-            )
+            with_line(ContactMode::VertexFace, rv, line)
         }
         (1, 1) => {
             let ea = [feature_a.points[0], feature_a.points[1]];
@@ -339,20 +327,7 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
             let polygon = convex_polygon(face);
             let seg = [edge.points[0], edge.points[1]];
             let line = line_on_polygon(&seg, &polygon, &local);
-            let (point2d, line) = match line {
-                Some((l, c)) => (c, Some(l)),
-                None => (point_default, None),
-            };
-            (
-                ContactMode::EdgeFace,
-                Patch {
-                    point_at: Point3::origin(),
-                    point_radius: rv,
-                    line,
-                    face: None,
-                },
-                point2d,
-            )
+            with_line(ContactMode::EdgeFace, rv, line)
         }
         _ => {
             let pa = convex_polygon(&feature_a);
