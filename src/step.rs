@@ -67,8 +67,6 @@ impl World {
             .install(|| bodies.par_iter_mut().for_each(|b| kick(b, 0.5 * dt)));
         self.state.steps += 1;
         self.state.time = start_time + dt;
-        // Time as start + dt keeps the clock exact in the sum's rounding only; reporting
-        // uses steps × dt where exactness matters.
         if let Some(body) = self.state.bodies.iter().position(|b| {
             !(b.position
                 .coords

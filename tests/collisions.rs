@@ -7,7 +7,6 @@ mod common;
 
 use common::*;
 use dilateddem::collision::ContactMode;
-use dilateddem::dynamics::BodyKind;
 use nalgebra::{UnitQuaternion, Vector3};
 
 const R: f64 = 0.05;
@@ -24,25 +23,7 @@ fn collide(
     restitution: f64,
 ) -> (f64, f64, Vec<ContactMode>) {
     let (mut w, m) = world(0.0, restitution, 0.0, 0.0);
-    let a = add_box(
-        &mut w,
-        m,
-        BodyKind::Dynamic,
-        [SIDE; 3],
-        R,
-        [0.0, 0.0, 0.0],
-        qa,
-    );
-    let gap = 1e-3;
-    let b = add_box(
-        &mut w,
-        m,
-        BodyKind::Dynamic,
-        [SIDE; 3],
-        R,
-        [0.0, 0.0, ha + hb + 2.0 * R + gap],
-        qb,
-    );
+    let (a, b) = stack_cubes(&mut w, m, SIDE, R, (qa, ha), (qb, hb), [0.0, 0.0, 1e-3]);
     w.body_mut(a).velocity = Vector3::new(0.0, 0.0, 0.5);
     w.body_mut(b).velocity = Vector3::new(0.0, 0.0, -0.5);
     let before = w.kinetic_energy();

@@ -8,7 +8,6 @@ mod common;
 
 use common::*;
 use dilateddem::collision::ContactMode;
-use dilateddem::dynamics::BodyKind;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::f64::consts::{FRAC_PI_4, PI, SQRT_2};
 
@@ -27,24 +26,14 @@ fn pair(
     shift: [f64; 2],
 ) -> (dilateddem::World, ContactMode, f64) {
     let (mut w, m) = world(0.0, 0.5, 0.3, 0.0);
-    let a = add_box(
+    let (a, b) = stack_cubes(
         &mut w,
         m,
-        BodyKind::Dynamic,
-        [SIDE; 3],
+        SIDE,
         R,
-        [0.0, 0.0, 0.0],
-        qa,
-    );
-    let z = ha + hb + 2.0 * R - DELTA;
-    let b = add_box(
-        &mut w,
-        m,
-        BodyKind::Dynamic,
-        [SIDE; 3],
-        R,
-        [shift[0], shift[1], z],
-        qb,
+        (qa, ha),
+        (qb, hb),
+        [shift[0], shift[1], -DELTA],
     );
     w.evaluate_forces();
     let c = w

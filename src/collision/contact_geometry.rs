@@ -28,7 +28,7 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::core_distance::{closest_points, penetration};
-use crate::geometry::convex_core::any_perpendicular;
+use crate::geometry::convex_core::{any_perpendicular, MAX_CORE_POINTS};
 use crate::geometry::ConvexCore;
 
 /// The contact modes of physics §4 (named body A's feature first).
@@ -415,10 +415,11 @@ fn band_feature(
         depths: [0.0; MAX_FEATURE],
         indices: [0; MAX_FEATURE],
     };
-    // Deepest first, so the deepest vertex is always kept.
-    let mut order: [(f64, u32); 256] = [(0.0, 0); 256];
+    // In index order; the deepest first, so it is always kept. A full sort only when the band
+    // holds more vertices than a feature keeps (never for floe cores).
+    let mut order: [(f64, u32); MAX_CORE_POINTS] = [(0.0, 0); MAX_CORE_POINTS];
     let mut n = 0;
-    for (i, p) in vertices.iter().enumerate().take(256) {
+    for (i, p) in vertices.iter().enumerate().take(MAX_CORE_POINTS) {
         let depth = sign * (support - p.coords.dot(normal));
         if depth <= overlap * (1.0 + 1e-12) {
             order[n] = (depth.max(0.0), i as u32);
@@ -426,7 +427,11 @@ fn band_feature(
         }
     }
     let order = &mut order[..n];
-    order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    if n > MAX_FEATURE {
+        order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    } else if let Some(deepest) = (0..n).min_by(|&x, &y| order[x].0.total_cmp(&order[y].0)) {
+        order.swap(0, deepest);
+    }
     for &(depth, i) in order.iter().take(MAX_FEATURE) {
         let p = vertices[i as usize].coords;
         f.points[f.count] = [p.dot(t1), p.dot(t2)];
@@ -554,29 +559,17 @@ fn convex_polygon(f: &Feature) -> Polygon {
     hull
 }
 
-/// Sutherland–Hodgman clip of convex `subject` by convex `clip` (both counter-clockwise).
+/// Sutherland–Hodgman clip of convex `subject` by convex `clip` (both counter-clockwise):
+/// one half-plane clip per edge of `clip`.
 fn clip_convex(subject: &Polygon, clip: &Polygon) -> Polygon {
-    let mut out = subject.clone();
     let c = clip.pts();
     if c.len() < 3 {
         return Polygon::empty();
     }
+    let mut out = subject.clone();
     for k in 0..c.len() {
         let (e0, e1) = (c[k], c[(k + 1) % c.len()]);
-        let input = out.clone();
-        out = Polygon::empty();
-        let s = input.pts();
-        for i in 0..s.len() {
-            let (p, q) = (s[i], s[(i + 1) % s.len()]);
-            let (dp, dq) = (cross2(e0, e1, p), cross2(e0, e1, q));
-            if dp >= 0.0 {
-                out.push(p);
-            }
-            if (dp >= 0.0) != (dq >= 0.0) {
-                let t = dp / (dp - dq);
-                out.push([p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
-            }
-        }
+        out = clip_half_plane(&out, &|p| cross2(e0, e1, p));
         if out.count == 0 {
             break;
         }

@@ -106,3 +106,30 @@ pub fn corner_towards(target: Vector3<f64>) -> UnitQuaternion<f64> {
 pub fn edge_towards(target: Vector3<f64>) -> UnitQuaternion<f64> {
     UnitQuaternion::rotation_between(&Vector3::new(0.0, 1.0, 1.0), &target).unwrap()
 }
+
+/// Two dynamic cubes of outer `side` and dilation `r`: A at the origin turned by `a.0`, B above
+/// it turned by `b.0`, given the half-heights `a.1`, `b.1` of the turned cores along z.
+/// `offset` = (dx, dy, gap): B is shifted sideways by (dx, dy) and the cores are `2r + gap`
+/// apart along z (gap < 0: an overlap).
+pub fn stack_cubes(
+    w: &mut World,
+    material: u32,
+    side: f64,
+    r: f64,
+    a: (UnitQuaternion<f64>, f64),
+    b: (UnitQuaternion<f64>, f64),
+    offset: [f64; 3],
+) -> (u32, u32) {
+    let lower = add_box(w, material, BodyKind::Dynamic, [side; 3], r, [0.0; 3], a.0);
+    let z = a.1 + b.1 + 2.0 * r + offset[2];
+    let upper = add_box(
+        w,
+        material,
+        BodyKind::Dynamic,
+        [side; 3],
+        r,
+        [offset[0], offset[1], z],
+        b.0,
+    );
+    (lower, upper)
+}
