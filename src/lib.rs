@@ -7,6 +7,7 @@ pub mod collision;
 pub mod contact;
 pub mod dynamics;
 pub mod geometry;
+pub mod hydro;
 pub mod step;
 pub mod world;
 

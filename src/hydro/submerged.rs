@@ -1,0 +1,1 @@
+//! Submerged volume, centre of buoyancy and wetted area (placeholder: being written).
