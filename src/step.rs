@@ -9,8 +9,10 @@
 //!    after bodies were edited;
 //! 4. narrow phase and contact forces, in parallel, each pair into its own slot (update,
 //!    create, drop contacts; tangential history kept, reset on separation);
-//! 5. clear accumulators, then per body, in parallel, gravity plus the sum of its contacts
-//!    in the fixed contact order (hydrodynamics, bonds and structure loads join here);
+//!    (boundary: periodic wrap, or removal at a free boundary, right after the drift);
+//! 5. clear accumulators, then per body, in parallel, gravity, hydrodynamics (buoyancy, drag,
+//!    added mass, current, wind) and the sum of its contacts in the fixed contact order
+//!    (bonds and structure loads join here);
 //! 6. second half kick; counters.
 //!
 //! Steps 4 and 5 are the only parallel reductions and both are order-fixed, so results are
@@ -24,7 +26,10 @@ use crate::collision::contact_geometry::{contact_or_separation, separated_along}
 use crate::collision::BodyView;
 use crate::contact::{normal_force, tangential_force};
 use crate::dynamics::integrate::{drift, kick};
-use crate::dynamics::BodyKind;
+use crate::dynamics::{BodyKind, BoundaryKind};
+use crate::geometry::convex_core::MAX_CORE_POINTS;
+use crate::hydro::hydro_load;
+use crate::hydro::submerged::submerged;
 use crate::world::{pair_lookup, Contact, World};
 
 /// A step could not be completed.
@@ -50,21 +55,19 @@ impl World {
             self.refresh_derived();
         }
         if !self.state.forces_current {
-            self.update_forces(0.0);
+            self.update_forces(0.0, self.state.time);
         }
         let dt = self.scratch.time_step;
         let start_time = self.state.time;
         let bodies = &mut self.state.bodies;
-        self.pool.install(|| {
-            bodies.par_iter_mut().for_each(|b| {
-                kick(b, 0.5 * dt);
-                drift(b, dt);
-            })
+        for_each(&self.pool, bodies, |_, b| {
+            kick(b, 0.5 * dt);
+            drift(b, dt);
         });
-        self.update_forces(dt);
+        self.apply_boundary(start_time + dt);
+        self.update_forces(dt, start_time + dt);
         let bodies = &mut self.state.bodies;
-        self.pool
-            .install(|| bodies.par_iter_mut().for_each(|b| kick(b, 0.5 * dt)));
+        for_each(&self.pool, bodies, |_, b| kick(b, 0.5 * dt));
         self.state.steps += 1;
         self.state.time = start_time + dt;
         if let Some(body) = self.state.bodies.iter().position(|b| {
@@ -97,12 +100,42 @@ impl World {
         if !self.scratch.derived_valid {
             self.refresh_derived();
         }
-        self.update_forces(0.0);
+        self.update_forces(0.0, self.state.time);
     }
 
-    /// Contact and body forces at the current positions; `dt` increments the tangential
-    /// springs (0 for the force evaluation before the first step).
-    fn update_forces(&mut self, dt: f64) {
+    /// Periodic wrap or free-boundary removal of dynamic bodies, after the drift.
+    fn apply_boundary(&mut self, time: f64) {
+        let Some(boundary) = self.state.settings.boundary else {
+            return;
+        };
+        let s = &mut self.state;
+        match boundary.kind {
+            BoundaryKind::Periodic => {
+                for b in s.bodies.iter_mut().filter(|b| b.kind == BodyKind::Dynamic) {
+                    b.position = boundary.wrap(&b.position);
+                }
+            }
+            BoundaryKind::Free => {
+                for (i, b) in s.bodies.iter_mut().enumerate() {
+                    if b.kind == BodyKind::Dynamic && !boundary.contains(&b.position) {
+                        b.kind = BodyKind::Removed;
+                        b.velocity = Vector3::zeros();
+                        b.angular_velocity = Vector3::zeros();
+                        b.angular_momentum = Vector3::zeros();
+                        b.force = Vector3::zeros();
+                        b.torque = Vector3::zeros();
+                        s.removals.push((i as u32, time));
+                        s.search_needed = true;
+                    }
+                }
+            }
+            BoundaryKind::Rigid | BoundaryKind::Elastic => {}
+        }
+    }
+
+    /// Contact and body forces at the current positions at `time`; `dt` increments the
+    /// tangential springs (0 for a force evaluation without motion).
+    fn update_forces(&mut self, dt: f64, time: f64) {
         self.update_world_vertices();
         if self.search_due() {
             self.search_neighbours();
@@ -112,7 +145,7 @@ impl World {
             self.build_contact_index();
         }
         self.compute_contacts(dt);
-        self.gather_forces();
+        self.gather_forces(time);
         self.state.forces_current = true;
     }
 
@@ -121,19 +154,16 @@ impl World {
         let bodies = &self.state.bodies;
         let out = &mut self.scratch.world_vertices;
         out.resize_with(bodies.len(), Vec::new);
-        self.pool.install(|| {
-            out.par_iter_mut()
-                .zip(bodies.par_iter())
-                .for_each(|(vertices, body)| {
-                    let core = &shapes[body.shape as usize].core;
-                    let rotation = body.orientation.to_rotation_matrix();
-                    vertices.clear();
-                    vertices.extend(
-                        core.vertices
-                            .iter()
-                            .map(|v| body.position + rotation * v.coords),
-                    );
-                })
+        for_each(&self.pool, out, |i, vertices| {
+            let body = &bodies[i];
+            let core = &shapes[body.shape as usize].core;
+            let rotation = body.orientation.to_rotation_matrix();
+            vertices.clear();
+            vertices.extend(
+                core.vertices
+                    .iter()
+                    .map(|v| body.position + rotation * v.coords),
+            );
         });
     }
 
@@ -152,41 +182,118 @@ impl World {
     }
 
     /// Rebuilds the candidate pairs, keeping the history of pairs that persist.
+    ///
+    /// With a periodic boundary, bodies within reach of a side also enter the broad phase as
+    /// images shifted by the region size, and a pair with an image becomes a contact that
+    /// carries the image offset.
     fn search_neighbours(&mut self) {
         let s = &mut self.state;
-        let centres: Vec<Point3<f64>> = s.bodies.iter().map(|b| b.position).collect();
-        let radii: Vec<f64> = s
+        let mut centres: Vec<Point3<f64>> = s.bodies.iter().map(|b| b.position).collect();
+        let mut radii: Vec<f64> = s
             .bodies
             .iter()
             .map(|b| s.shapes[b.shape as usize].bounding_radius)
             .collect();
+        // Image entries: (real body, image offset).
+        let mut images: Vec<(u32, [i8; 2])> = Vec::new();
+        if let Some(boundary) = s
+            .settings
+            .boundary
+            .filter(|b| b.kind == BoundaryKind::Periodic)
+        {
+            let reach = 2.0 * radii.iter().copied().fold(0.0, f64::max) + self.scratch.skin;
+            let [[x0, y0], [x1, y1]] = boundary.region;
+            let n = centres.len();
+            for i in 0..n {
+                if s.bodies[i].kind != BodyKind::Dynamic {
+                    continue;
+                }
+                let p = centres[i];
+                let sx: &[i8] = if p.x - x0 < reach {
+                    &[0, 1]
+                } else if x1 - p.x < reach {
+                    &[0, -1]
+                } else {
+                    &[0]
+                };
+                let sy: &[i8] = if p.y - y0 < reach {
+                    &[0, 1]
+                } else if y1 - p.y < reach {
+                    &[0, -1]
+                } else {
+                    &[0]
+                };
+                for &ix in sx {
+                    for &iy in sy {
+                        if (ix, iy) != (0, 0) {
+                            images.push((i as u32, [ix, iy]));
+                            centres.push(p + boundary.image_offset([ix, iy]));
+                            radii.push(radii[i]);
+                        }
+                    }
+                }
+            }
+        }
+        let n = s.bodies.len() as u32;
+        let real = |k: u32| {
+            if k < n {
+                (k, [0i8, 0])
+            } else {
+                images[(k - n) as usize]
+            }
+        };
         let bodies = &s.bodies;
-        let both_kinematic = |i: u32, j: u32| {
-            bodies[i as usize].kind == BodyKind::Kinematic
-                && bodies[j as usize].kind == BodyKind::Kinematic
+        let skip = |i: u32, j: u32| {
+            let ((bi, oi), (bj, oj)) = (real(i), real(j));
+            let (ki, kj) = (bodies[bi as usize].kind, bodies[bj as usize].kind);
+            bi == bj
+                || (i >= n && j >= n)
+                || (oi != [0, 0] && oj != [0, 0])
+                || ki == BodyKind::Removed
+                || kj == BodyKind::Removed
+                || (ki == BodyKind::Kinematic && kj == BodyKind::Kinematic)
         };
         self.scratch.broad_phase.find_pairs(
             &centres,
             &radii,
             self.scratch.skin,
             &mut self.scratch.pairs,
-            both_kinematic,
+            skip,
         );
+        // Pairs as (a, b, image of b), a < b.
+        let mut keyed: Vec<(u32, u32, [i8; 2])> = self
+            .scratch
+            .pairs
+            .iter()
+            .map(|&(i, j)| {
+                let ((a, oa), (b, ob)) = (real(i), real(j));
+                // One side is real; the image offset applies to the other.
+                let offset = if oa == [0, 0] { ob } else { [-oa[0], -oa[1]] };
+                if a < b {
+                    (a, b, offset)
+                } else {
+                    (b, a, [-offset[0], -offset[1]])
+                }
+            })
+            .collect();
+        keyed.sort_unstable();
+        keyed.dedup();
         // Merge the sorted new pairs with the sorted old contacts.
         let old = std::mem::take(&mut s.contacts);
-        let mut merged = Vec::with_capacity(self.scratch.pairs.len());
+        let mut merged = Vec::with_capacity(keyed.len());
         let mut k = 0;
-        for &(a, b) in &self.scratch.pairs {
-            while k < old.len() && (old[k].a, old[k].b) < (a, b) {
+        for &(a, b, image) in &keyed {
+            while k < old.len() && (old[k].a, old[k].b, old[k].image) < (a, b, image) {
                 k += 1;
             }
-            if k < old.len() && (old[k].a, old[k].b) == (a, b) {
+            if k < old.len() && (old[k].a, old[k].b, old[k].image) == (a, b, image) {
                 merged.push(old[k].clone());
             } else {
-                merged.push(Contact::new(a, b));
+                merged.push(Contact::new(a, b, image));
             }
         }
         s.contacts = merged;
+        centres.truncate(n as usize);
         s.search_positions = centres;
         s.last_search_step = s.steps;
         s.searches += 1;
@@ -225,114 +332,182 @@ impl World {
         let s = &mut self.state;
         let (bodies, shapes, vertices) = (&s.bodies, &s.shapes, &self.scratch.world_vertices);
         let (table, materials) = (&self.scratch.pair_table, s.materials.len());
+        let boundary = s.settings.boundary;
         let contacts = &mut s.contacts;
-        self.pool.install(|| {
-            contacts.par_iter_mut().for_each(|c| {
-                let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
-                let (sa, sb) = (&shapes[ba.shape as usize], &shapes[bb.shape as usize]);
-                let apart = (bb.position - ba.position).norm_squared()
-                    >= (sa.bounding_radius + sb.bounding_radius).powi(2);
-                let geometry = if apart {
+        for_each(&self.pool, contacts, |_, c| {
+            let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
+            let (sa, sb) = (&shapes[ba.shape as usize], &shapes[bb.shape as usize]);
+            // B as A meets it: its periodic image, if any.
+            let shift = match boundary {
+                Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
+                _ => Vector3::zeros(),
+            };
+            let b_centre = bb.position + shift;
+            let mut shifted = [Point3::origin(); MAX_CORE_POINTS];
+            let b_vertices: &[Point3<f64>] = if c.image == [0, 0] {
+                &vertices[c.b as usize]
+            } else {
+                let src = &vertices[c.b as usize];
+                for (d, v) in shifted.iter_mut().zip(src) {
+                    *d = v + shift;
+                }
+                &shifted[..src.len()]
+            };
+            let apart = (b_centre - ba.position).norm_squared()
+                >= (sa.bounding_radius + sb.bounding_radius).powi(2);
+            let geometry = if apart {
+                None
+            } else {
+                let view_a = BodyView {
+                    core: &sa.core,
+                    vertices: &vertices[c.a as usize],
+                    radius: sa.dilation_radius,
+                    centre: ba.position,
+                };
+                let view_b = BodyView {
+                    core: &sb.core,
+                    vertices: b_vertices,
+                    radius: sb.dilation_radius,
+                    centre: b_centre,
+                };
+                // Exact early-out: still separated along last step's axis.
+                if c.separating_axis != Vector3::zeros()
+                    && separated_along(&view_a, &view_b, &c.separating_axis)
+                {
                     None
                 } else {
-                    let view_a = BodyView {
-                        core: &sa.core,
-                        vertices: &vertices[c.a as usize],
-                        radius: sa.dilation_radius,
-                        centre: ba.position,
-                    };
-                    let view_b = BodyView {
-                        core: &sb.core,
-                        vertices: &vertices[c.b as usize],
-                        radius: sb.dilation_radius,
-                        centre: bb.position,
-                    };
-                    // Exact early-out: still separated along last step's axis.
-                    if c.separating_axis != Vector3::zeros()
-                        && separated_along(&view_a, &view_b, &c.separating_axis)
-                    {
-                        None
-                    } else {
-                        match contact_or_separation(&view_a, &view_b) {
-                            Ok(g) => {
-                                c.separating_axis = Vector3::zeros();
-                                Some(g)
-                            }
-                            Err(axis) => {
-                                c.separating_axis = axis;
-                                None
-                            }
+                    match contact_or_separation(&view_a, &view_b) {
+                        Ok(g) => {
+                            c.separating_axis = Vector3::zeros();
+                            Some(g)
+                        }
+                        Err(axis) => {
+                            c.separating_axis = axis;
+                            None
                         }
                     }
-                };
-                let Some(g) = geometry else {
-                    c.spring = Vector3::zeros();
-                    c.mode = None;
-                    c.overlap = 0.0;
-                    c.force = Vector3::zeros();
-                    return;
-                };
-                let p = pair_lookup(table, materials, ba, bb);
-                let relative = bb.point_velocity(&g.point) - ba.point_velocity(&g.point);
-                let approach = -relative.dot(&g.normal);
-                let effective_mass = match (ba.kind, bb.kind) {
-                    (BodyKind::Kinematic, _) => bb.mass,
-                    (_, BodyKind::Kinematic) => ba.mass,
-                    _ => ba.mass * bb.mass / (ba.mass + bb.mass),
-                };
-                let n = normal_force(&g.patch, g.overlap, approach, effective_mass, p);
-                let kt = p.stiffness_ratio * n.stiffness;
-                let eta = if n.linear {
-                    p.damping_linear
-                } else {
-                    p.damping_hertz
-                };
-                let ct = eta * (kt * effective_mass).sqrt();
-                let ft = tangential_force(
-                    &mut c.spring,
-                    &g.normal,
-                    &relative,
-                    dt,
-                    kt,
-                    ct,
-                    p.friction * n.magnitude,
-                );
-                c.force = g.normal * n.magnitude + ft;
-                c.point = n.point;
-                c.mode = Some(g.mode);
-                c.overlap = g.overlap;
-            })
+                }
+            };
+            let Some(g) = geometry else {
+                c.spring = Vector3::zeros();
+                c.mode = None;
+                c.overlap = 0.0;
+                c.force = Vector3::zeros();
+                return;
+            };
+            let p = pair_lookup(table, materials, ba, bb);
+            let relative = bb.point_velocity(&(g.point - shift)) - ba.point_velocity(&g.point);
+            let approach = -relative.dot(&g.normal);
+            let effective_mass = match (ba.kind, bb.kind) {
+                (BodyKind::Kinematic, _) => bb.mass,
+                (_, BodyKind::Kinematic) => ba.mass,
+                _ => ba.mass * bb.mass / (ba.mass + bb.mass),
+            };
+            let n = normal_force(&g.patch, g.overlap, approach, effective_mass, p);
+            let kt = p.stiffness_ratio * n.stiffness;
+            let eta = if n.linear {
+                p.damping_linear
+            } else {
+                p.damping_hertz
+            };
+            let ct = eta * (kt * effective_mass).sqrt();
+            let ft = tangential_force(
+                &mut c.spring,
+                &g.normal,
+                &relative,
+                dt,
+                kt,
+                ct,
+                p.friction * n.magnitude,
+            );
+            c.force = g.normal * n.magnitude + ft;
+            c.point = n.point;
+            c.mode = Some(g.mode);
+            c.overlap = g.overlap;
         });
     }
 
-    fn gather_forces(&mut self) {
+    /// Per body: gravity, hydrodynamics (with water) and its contacts in contact order.
+    fn gather_forces(&mut self, time: f64) {
         let s = &mut self.state;
         let gravity = s.settings.gravity;
+        let (water, boundary) = (s.settings.water.as_ref(), s.settings.boundary);
         let (contacts, list, offsets) = (
             &s.contacts,
             &self.scratch.body_contacts,
             &self.scratch.body_contact_offsets,
         );
+        let (submerged_geometry, effective_radius) =
+            (&self.scratch.submerged, &self.scratch.effective_radius);
         let bodies = &mut s.bodies;
-        self.pool.install(|| {
-            bodies.par_iter_mut().enumerate().for_each(|(i, body)| {
-                let mut force = match body.kind {
-                    BodyKind::Dynamic => gravity * body.mass,
-                    BodyKind::Kinematic => Vector3::zeros(),
-                };
-                let mut torque = Vector3::zeros();
+        for_each(&self.pool, bodies, |i, body| {
+            let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+            if body.kind == BodyKind::Dynamic {
+                force += gravity * body.mass;
+                if let Some(water) = water {
+                    let sub = submerged(
+                        &submerged_geometry[body.shape as usize],
+                        &body.position,
+                        &body.orientation,
+                    );
+                    let load = hydro_load(
+                        water,
+                        &gravity,
+                        time,
+                        &body.position,
+                        &body.velocity,
+                        &body.angular_velocity,
+                        &sub,
+                        effective_radius[body.shape as usize],
+                    );
+                    force += load.force;
+                    torque += load.torque;
+                    body.added_mass = load.added_mass;
+                }
+            }
+            if body.kind != BodyKind::Removed {
                 for &(index, is_b) in &list[offsets[i]..offsets[i + 1]] {
                     let c = &contacts[index as usize];
                     if c.mode.is_none() {
                         continue;
                     }
-                    let f = if is_b { c.force } else { -c.force };
+                    // The contact point lies in A's image; B's own copy is shifted back.
+                    let (f, point) = if is_b {
+                        let shift = match boundary {
+                            Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
+                            _ => Vector3::zeros(),
+                        };
+                        (c.force, c.point - shift)
+                    } else {
+                        (-c.force, c.point)
+                    };
                     force += f;
-                    torque += (c.point - body.position).cross(&f);
+                    torque += (point - body.position).cross(&f);
                 }
-                body.force = force;
-                body.torque = torque;
-            })
+            }
+            body.force = force;
+            body.torque = torque;
+        });
+    }
+}
+
+/// Runs `f(index, item)` on every item: on the world's pool when it has several threads and
+/// there is enough work, otherwise in this thread (a pool of one thread would only add a
+/// hand-over per call). Items are independent, so the result is the same either way.
+fn for_each<T: Send>(
+    pool: &rayon::ThreadPool,
+    items: &mut [T],
+    f: impl Fn(usize, &mut T) + Sync + Send,
+) {
+    if pool.current_num_threads() <= 1 || items.len() < 64 {
+        items.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
+    } else {
+        pool.install(|| {
+            items
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(16)
+                .for_each(|(i, x)| f(i, x))
         });
     }
 }

@@ -11,8 +11,10 @@ use serde::{Deserialize, Serialize};
 use crate::collision::broad_phase::BroadPhase;
 use crate::collision::ContactMode;
 use crate::contact::{ContactLaw, Material, PairParameters};
-use crate::dynamics::{time_step, Body, BodyKind};
-use crate::geometry::{DilatedShape, GeometryError};
+use crate::dynamics::{time_step, Body, BodyKind, Boundary, BoundaryKind};
+use crate::geometry::{box_core, DilatedShape, GeometryError};
+use crate::hydro::submerged::SubmergedGeometry;
+use crate::hydro::Water;
 
 /// Settings of a World. SI units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +34,12 @@ pub struct WorldSettings {
     pub contact_law: ContactLaw,
     /// Worker threads; 0 = all cores.
     pub threads: usize,
+    /// The sea (buoyancy, drag, added mass, current, wind); None = no water (dry tests).
+    #[serde(default)]
+    pub water: Option<Water>,
+    /// The domain's sides in x and y; None = unbounded.
+    #[serde(default)]
+    pub boundary: Option<Boundary>,
 }
 
 impl Default for WorldSettings {
@@ -43,6 +51,8 @@ impl Default for WorldSettings {
             skin: 0.0,
             contact_law: ContactLaw::Hertz,
             threads: 0,
+            water: None,
+            boundary: None,
         }
     }
 }
@@ -62,15 +72,18 @@ pub struct Contact {
     pub overlap: f64,
     /// Force on B (A gets the opposite), world frame, N.
     pub force: Vector3<f64>,
-    /// Contact point, world frame, m.
+    /// Contact point, world frame (in A's image), m.
     pub point: Point3<f64>,
+    /// Periodic image of B that A meets: B is seen shifted by (ix Lx, iy Ly); (0, 0) for the
+    /// ordinary pair.
+    pub image: [i8; 2],
     /// While apart: the unit direction between the closest cores found last (A to B), used
     /// to skip the narrow phase while the pair stays separated along it; zero otherwise.
     pub separating_axis: Vector3<f64>,
 }
 
 impl Contact {
-    pub(crate) fn new(a: u32, b: u32) -> Self {
+    pub(crate) fn new(a: u32, b: u32, image: [i8; 2]) -> Self {
         Self {
             a,
             b,
@@ -79,6 +92,7 @@ impl Contact {
             overlap: 0.0,
             force: Vector3::zeros(),
             point: Point3::origin(),
+            image,
             separating_axis: Vector3::zeros(),
         }
     }
@@ -113,6 +127,9 @@ pub struct WorldState {
     pub forces_current: bool,
     /// Whether the pair list needs a rebuild before the next step (bodies added or moved).
     pub search_needed: bool,
+    /// Bodies removed at a free boundary: (index, time in s).
+    #[serde(default)]
+    pub removals: Vec<(u32, f64)>,
     /// State of the world's random stream (for stochastic parts, none yet), advanced only
     /// by the world, so it is part of the exact restore.
     pub random_state: u64,
@@ -155,6 +172,10 @@ pub(crate) struct Scratch {
     pub(crate) body_contact_offsets: Vec<usize>,
     /// Pair parameters by (material a, material b, structure involved).
     pub(crate) pair_table: Vec<PairParameters>,
+    /// Submerged-part geometry per shape (with water).
+    pub(crate) submerged: Vec<SubmergedGeometry>,
+    /// r_eff of eq. (9) per shape: mean distance from the centroid to the core vertices, m.
+    pub(crate) effective_radius: Vec<f64>,
     pub(crate) time_step: f64,
     pub(crate) skin: f64,
     pub(crate) index_valid: bool,
@@ -185,6 +206,7 @@ impl World {
             searches: 0,
             forces_current: false,
             search_needed: true,
+            removals: Vec::new(),
             random_state: 0x853c_49e6_748f_ea9b,
         };
         Self::from_state(state)
@@ -207,6 +229,12 @@ impl World {
         if !s.gravity.iter().all(|g| g.is_finite()) {
             return Err(WorldError::InvalidValue("gravity must be finite".into()));
         }
+        if let Some(water) = &s.water {
+            water.validate().map_err(WorldError::InvalidValue)?;
+        }
+        if let Some(boundary) = &s.boundary {
+            boundary.validate().map_err(WorldError::InvalidValue)?;
+        }
         let threads = if s.threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -224,6 +252,8 @@ impl World {
             body_contacts: Vec::new(),
             body_contact_offsets: Vec::new(),
             pair_table: Vec::new(),
+            submerged: Vec::new(),
+            effective_radius: Vec::new(),
             time_step: 0.0,
             skin: 0.0,
             index_valid: false,
@@ -273,6 +303,7 @@ impl World {
     /// Adds a shape; returns its index.
     pub fn add_shape(&mut self, shape: DilatedShape) -> u32 {
         self.state.shapes.push(shape);
+        self.scratch.derived_valid = false;
         self.state.shapes.len() as u32 - 1
     }
 
@@ -313,7 +344,7 @@ impl World {
                     .ok_or_else(|| WorldError::InvalidValue("singular inertia".into()))?;
                 (s.volume * density, inertia, inverse)
             }
-            BodyKind::Kinematic => (
+            BodyKind::Kinematic | BodyKind::Removed => (
                 f64::INFINITY,
                 nalgebra::Matrix3::zeros(),
                 nalgebra::Matrix3::zeros(),
@@ -331,6 +362,7 @@ impl World {
             velocity: Vector3::zeros(),
             angular_velocity: Vector3::zeros(),
             angular_momentum: Vector3::zeros(),
+            added_mass: 0.0,
             force: Vector3::zeros(),
             torque: Vector3::zeros(),
         });
@@ -338,6 +370,47 @@ impl World {
         self.state.search_needed = true;
         self.scratch.derived_valid = false;
         Ok(self.state.bodies.len() as u32 - 1)
+    }
+
+    /// Adds the four walls of the boundary region (for rigid or elastic walls: pass a stiff
+    /// material, or the ice's) as kinematic boxes 1 m thick with dilation radius 0.05 m,
+    /// from the sea bed (or 10 m below the water line without water) up to `top` (m), and,
+    /// with water, the sea bed at z = −depth. Returns their indices.
+    pub fn add_walls(&mut self, material: u32, top: f64) -> Result<Vec<u32>, WorldError> {
+        let boundary = self
+            .state
+            .settings
+            .boundary
+            .ok_or_else(|| WorldError::InvalidValue("walls need a boundary region".into()))?;
+        if matches!(boundary.kind, BoundaryKind::Periodic) {
+            return Err(WorldError::InvalidValue(
+                "a periodic boundary has no walls".into(),
+            ));
+        }
+        let depth = self.state.settings.water.as_ref().map(|w| w.depth);
+        let bottom = -depth.unwrap_or(10.0);
+        let (thickness, radius) = (1.0, 0.05);
+        let mut indices = Vec::new();
+        for (centre, size) in
+            crate::dynamics::boundary::wall_boxes(boundary.region, bottom, top, thickness, depth)
+        {
+            let (shape, _) = DilatedShape::new(box_core(size, radius)?, radius)?;
+            let s = self.add_shape(shape);
+            indices.push(self.add_body(
+                s,
+                material,
+                BodyKind::Kinematic,
+                1.0,
+                centre,
+                UnitQuaternion::identity(),
+            )?);
+        }
+        Ok(indices)
+    }
+
+    /// Bodies removed at a free boundary so far: (index, time in s).
+    pub fn removals(&self) -> &[(u32, f64)] {
+        &self.state.removals
     }
 
     /// The bodies.
@@ -472,6 +545,7 @@ impl World {
             });
         }
         self.state = state;
+        self.scratch.submerged.clear();
         self.refresh_derived();
         self.scratch.index_valid = false;
         Ok(())
@@ -572,6 +646,22 @@ impl World {
             }
             self.scratch.pair_table = table;
         }
+        if self.state.settings.water.is_some()
+            && self.scratch.submerged.len() != self.state.shapes.len()
+        {
+            self.scratch.submerged = self
+                .state
+                .shapes
+                .iter()
+                .map(SubmergedGeometry::new)
+                .collect();
+        }
+        self.scratch.effective_radius = self
+            .state
+            .shapes
+            .iter()
+            .map(|s| s.core.mean_vertex_distance())
+            .collect();
         self.scratch.time_step = self.time_step();
         self.scratch.skin = self.skin();
         self.scratch.derived_valid = true;

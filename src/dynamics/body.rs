@@ -11,6 +11,9 @@ pub enum BodyKind {
     /// Infinite mass: follows its prescribed velocity and angular velocity (a structure, a
     /// floor, a wall); the forces on it are still summed, as its load.
     Kinematic,
+    /// Taken out of the simulation (a floe that left a free boundary): it no longer moves,
+    /// feels nothing and touches nothing; its index stays valid.
+    Removed,
 }
 
 /// One rigid body. World frame: z up, calm water at z = 0, SI units.
@@ -39,6 +42,10 @@ pub struct Body {
     /// Angular momentum about the centroid, world frame, kg·m²/s (dynamic bodies; the
     /// integrated quantity, from which the angular velocity follows).
     pub angular_momentum: Vector3<f64>,
+    /// Added mass C_a ρ_w V_sub of the last force evaluation, kg (joins the translational
+    /// inertia of dynamic bodies; zero without water).
+    #[serde(default)]
+    pub added_mass: f64,
     /// Total force on the body at the end of the last step, N.
     pub force: Vector3<f64>,
     /// Total torque about the centroid at the end of the last step, N·m.
@@ -49,8 +56,8 @@ impl Body {
     /// Inverse mass, 1/kg (zero for kinematic bodies).
     pub fn inverse_mass(&self) -> f64 {
         match self.kind {
-            BodyKind::Dynamic => 1.0 / self.mass,
-            BodyKind::Kinematic => 0.0,
+            BodyKind::Dynamic => 1.0 / (self.mass + self.added_mass),
+            BodyKind::Kinematic | BodyKind::Removed => 0.0,
         }
     }
 
@@ -72,7 +79,7 @@ impl Body {
                 0.5 * self.mass * self.velocity.norm_squared()
                     + 0.5 * self.angular_velocity.dot(&self.angular_momentum)
             }
-            BodyKind::Kinematic => 0.0,
+            BodyKind::Kinematic | BodyKind::Removed => 0.0,
         }
     }
 

@@ -1,7 +1,7 @@
 //! Time integration: velocity Verlet for translation, a second-order quaternion scheme for
 //! rotation with the full body-frame inertia.
 //!
-//! Translation (kick–drift–kick): v ← v + (F/m) dt/2; x ← x + v dt; forces; v ← v + (F/m) dt/2.
+//! Translation (kick–drift–kick), m the mass plus the added mass: v ← v + (F/m) dt/2; x ← x + v dt; forces; v ← v + (F/m) dt/2.
 //! Symplectic and second order.
 //!
 //! Rotation: the world-frame angular momentum L is kicked by the torque (L ← L + τ dt/2) and
@@ -18,7 +18,7 @@ use super::body::{Body, BodyKind};
 /// Half kick: velocity and angular momentum by the stored force and torque over `half_dt`.
 pub fn kick(body: &mut Body, half_dt: f64) {
     if body.kind == BodyKind::Dynamic {
-        body.velocity += body.force * (half_dt / body.mass);
+        body.velocity += body.force * (half_dt / (body.mass + body.added_mass));
         body.angular_momentum += body.torque * half_dt;
         body.angular_velocity = body.world_inverse_inertia() * body.angular_momentum;
     }
@@ -26,9 +26,9 @@ pub fn kick(body: &mut Body, half_dt: f64) {
 
 /// Drift: position and orientation over `dt`.
 pub fn drift(body: &mut Body, dt: f64) {
-    body.position += body.velocity * dt;
     match body.kind {
         BodyKind::Dynamic => {
+            body.position += body.velocity * dt;
             let omega_body = |q: &UnitQuaternion<f64>, body: &Body| {
                 body.inverse_inertia * q.inverse_transform_vector(&body.angular_momentum)
             };
@@ -38,10 +38,12 @@ pub fn drift(body: &mut Body, dt: f64) {
             body.orientation = UnitQuaternion::new_normalize(q_new.into_inner());
         }
         BodyKind::Kinematic => {
+            body.position += body.velocity * dt;
             let spin: Vector3<f64> = body.angular_velocity * dt;
             body.orientation = UnitQuaternion::new_normalize(
                 (UnitQuaternion::from_scaled_axis(spin) * body.orientation).into_inner(),
             );
         }
+        BodyKind::Removed => {}
     }
 }

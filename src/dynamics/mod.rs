@@ -1,7 +1,9 @@
-//! Dynamics: bodies, time integration, the automatic time step.
+//! Dynamics: bodies, time integration, boundaries, the automatic time step.
 
 pub mod body;
+pub mod boundary;
 pub mod integrate;
 pub mod time_step;
 
 pub use body::{Body, BodyKind};
+pub use boundary::{Boundary, BoundaryKind};

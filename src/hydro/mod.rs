@@ -1,4 +1,9 @@
 //! Ice–water interaction (physics §6): submerged geometry of dilated bodies, buoyancy, drag,
 //! added mass, current and wind.
 
+pub mod forces;
 pub mod submerged;
+pub mod water;
+
+pub use forces::{hydro_load, HydroLoad};
+pub use water::{UniformFlow, Water};
