@@ -7,6 +7,8 @@ pub mod convex_core;
 pub mod dilated_shape;
 pub mod floe_prism;
 pub mod mass_properties;
+pub mod mesh_import;
+pub mod triangle_mesh;
 
 pub use convex_core::{ConvexCore, Edge, Face};
 pub use dilated_shape::DilatedShape;

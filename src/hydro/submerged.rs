@@ -1,47 +1,1040 @@
-//! Submerged volume, centre of buoyancy and wetted area (placeholder: being written).
+//! Submerged volume, centre of buoyancy, wetted area and exposed top area of a dilated body
+//! cut by the calm water plane z = 0 (physics §6).
 //!
-//! TEMPORARY STUB written by the integrator only so that the crate compiles while the real
-//! implementation is written: replace this whole file. Its API is the one in the task.
+//! # Method
+//!
+//! The exact decomposition of the dilated solid K ⊕ B_r used for the mass properties
+//! ([`crate::geometry::mass_properties`]): the core, one slab per face (the face extruded by r
+//! along its normal), one cylindrical wedge per edge and one spherical sector per vertex. The
+//! work is done in the body frame, where everything is precomputed: with k = Rᵀẑ the world
+//! "up" seen from the body, a body point x is at world height h(x) = k·x + p_z. Each piece is
+//! first bounded in height (cheap, exact bounds): a piece entirely below the water adds its
+//! precomputed volume, first moment and outer surface area; a piece entirely above adds only
+//! its upward-facing projected area (closed form); only the pieces the waterplane cuts are
+//! integrated:
+//!
+//! * **core and face slabs** (convex polyhedra): exactly, by the divergence theorem over
+//!   their boundary polygons clipped to h < 0 with the fields h k and x h k − h²k/2 (∇· = 1
+//!   and x), which vanish on the waterplane, so the cap is never built. Where both the core
+//!   and a slab are cut, their shared face cancels and is skipped.
+//! * **edge wedges**: for each angle φ about the edge the cross-section (s along the edge,
+//!   ρ ∈ [0, r]) is a rectangle cut by a straight line, integrated exactly; the integral over φ
+//!   is Gauss–Legendre (4 nodes) on sub-intervals split where the cut line passes a corner of
+//!   the rectangle or the normal turns horizontal, so each sub-interval holds a smooth
+//!   integrand. Angles are handled as unit vectors (chord parametrisation), no trigonometry per
+//!   call.
+//! * **vertex sectors**: the normal cone of the vertex is split into spherical triangles
+//!   (4² per fan triangle of the cone, weights the exact solid angles); along each direction
+//!   the radial integral is exact (the integrand is continuous in the direction, with a kink
+//!   on one latitude circle). The sphere-patch area uses the same directions with a wet/dry
+//!   indicator.
+//!
+//! The volume is exact when the body is fully submerged or dry (checked exactly from the
+//! vertex heights ± r, before any integration) and for the core and slabs always. Measured
+//! against independent fine integrations (`tests/hydro_submerged.rs`): the volume error is
+//! below 1e-9 of the body volume for level floes (only polygons and exactly handled wedges
+//! are cut), and a few 1e-7 (worst seen 3e-6 of the body volume) in tilted poses that cut the
+//! rounded rim and corners; the centre of buoyancy is within 1e-6 of the body size. The wetted
+//! area is exact except for the cut vertex patches (indicator quadrature, error below 1 % of
+//! those patches, i.e. below 1e-4 of a floe's wetted area); the exposed top area likewise.
+//!
+//! Cost: no allocation; about 0.3–0.6 µs per call for a floating 6-sided floe (see
+//! `examples/bench_submerged.rs`).
 
-use nalgebra::{Point3, UnitQuaternion};
+use nalgebra::{Point3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::DilatedShape;
+use crate::geometry::convex_core::{any_perpendicular, MAX_CORE_POINTS};
+use crate::geometry::{ConvexCore, DilatedShape};
 
-/// Precomputed per shape (body frame).
+/// Gauss–Legendre nodes and weights on [0, 1].
+const GAUSS: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// Midpoint subdivisions of each spherical triangle of a vertex cone (4^levels pieces).
+const SECTOR_LEVELS: usize = 2;
+
+/// One face of the core with its slab.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SubmergedGeometry {}
-
-impl SubmergedGeometry {
-    /// Placeholder.
-    pub fn new(shape: &DilatedShape) -> Self {
-        let _ = shape;
-        Self {}
-    }
+struct FaceData {
+    normal: Vector3<f64>,
+    /// Range of this face's loop in `loops` / `wall_normals`.
+    start: u32,
+    count: u32,
+    area: f64,
+    slab_volume: f64,
+    slab_moment: Vector3<f64>,
 }
 
-/// The part below z = 0, world frame.
+/// One edge of the core with its wedge.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct EdgeData {
+    a: u32,
+    b: u32,
+    /// Unit direction a → b and the wedge frame: e1 along the first face's normal, e2 = t × e1
+    /// turned towards the second face's normal.
+    t: Vector3<f64>,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
+    length: f64,
+    alpha: f64,
+    cos_alpha: f64,
+    sin_alpha: f64,
+    volume: f64,
+    moment: Vector3<f64>,
+    area: f64,
+}
+
+/// One vertex of the core with its sector.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct SectorData {
+    vertex: u32,
+    /// Range of the cone's corners (ordered face normals) in `corners` / `arc_normals`.
+    corner_start: u32,
+    corner_count: u32,
+    /// Range of the quadrature directions in `directions`.
+    point_start: u32,
+    point_count: u32,
+    solid_angle: f64,
+    /// ∫_Ω u dΩ.
+    cone_first: Vector3<f64>,
+    volume: f64,
+    moment: Vector3<f64>,
+}
+
+/// Precomputed per shape (body frame), built once: the pieces of the exact decomposition
+/// with their volumes, first moments and areas, and the quadrature directions of the vertex
+/// sectors.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SubmergedGeometry {
+    radius: f64,
+    volume: f64,
+    surface_area: f64,
+    bounding_radius: f64,
+    vertices: Vec<Vector3<f64>>,
+    loops: Vec<u32>,
+    wall_normals: Vec<Vector3<f64>>,
+    faces: Vec<FaceData>,
+    edges: Vec<EdgeData>,
+    sectors: Vec<SectorData>,
+    corners: Vec<Vector3<f64>>,
+    arc_normals: Vec<Vector3<f64>>,
+    /// Direction (unit, body frame) and weight (solid angle), sr.
+    directions: Vec<[f64; 4]>,
+    core_volume: f64,
+    core_moment: Vector3<f64>,
+}
+
+/// Result in the world frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Submerged {
-    /// m³.
+    /// Volume below z = 0, m³.
     pub volume: f64,
-    /// m.
+    /// Centre of buoyancy (centroid of the submerged part), world, m; the body position if
+    /// nothing is submerged.
     pub centre: Point3<f64>,
-    /// m².
+    /// Surface area of the body below z = 0, m².
     pub wetted_area: f64,
-    /// m².
+    /// Horizontal projection of the upward-facing surface above water, m² (A_top of the
+    /// wind drag, physics §6).
     pub exposed_top_area: f64,
 }
 
-/// Placeholder.
+impl SubmergedGeometry {
+    /// Precomputes the pieces of `shape` (its core in the centroidal body frame).
+    pub fn new(shape: &DilatedShape) -> Self {
+        let core = &shape.core;
+        let r = shape.dilation_radius.max(0.0);
+        let vertices: Vec<Vector3<f64>> = core.vertices.iter().map(|v| v.coords).collect();
+        assert!(
+            vertices.len() <= MAX_CORE_POINTS,
+            "a core has at most {MAX_CORE_POINTS} vertices"
+        );
+
+        // Core: tetrahedra from the origin.
+        let (mut core_volume, mut core_moment) = (0.0, Vector3::zeros());
+        let mut loops = Vec::new();
+        let mut wall_normals = Vec::new();
+        let mut faces = Vec::with_capacity(core.faces.len());
+        for face in &core.faces {
+            let n = face.normal;
+            let start = loops.len() as u32;
+            let m = face.vertices.len();
+            let (mut area, mut first) = (0.0, Vector3::zeros());
+            let p0 = vertices[face.vertices[0] as usize];
+            for i in 0..m {
+                let (a, b) = (
+                    vertices[face.vertices[i] as usize],
+                    vertices[face.vertices[(i + 1) % m] as usize],
+                );
+                loops.push(face.vertices[i]);
+                let e = b - a;
+                wall_normals.push(e.cross(&n).try_normalize(0.0).unwrap_or_else(Vector3::zeros));
+                if i >= 1 && i + 1 < m {
+                    let t = 0.5 * n.dot(&(a - p0).cross(&(b - p0)));
+                    area += t;
+                    first += t / 3.0 * (p0 + a + b);
+                    let vol = p0.dot(&a.cross(&b)) / 6.0;
+                    core_volume += vol;
+                    core_moment += vol / 4.0 * (p0 + a + b);
+                }
+            }
+            faces.push(FaceData {
+                normal: n,
+                start,
+                count: m as u32,
+                area,
+                slab_volume: r * area,
+                slab_moment: r * first + 0.5 * r * r * area * n,
+            });
+        }
+
+        let mut edges = Vec::with_capacity(core.edges.len());
+        for edge in &core.edges {
+            let (ia, ib) = (edge.vertices[0], edge.vertices[1]);
+            let (a, b) = (vertices[ia as usize], vertices[ib as usize]);
+            let axis = b - a;
+            let length = axis.norm();
+            let t = axis / length;
+            let (n0, n1) = (
+                core.faces[edge.faces[0] as usize].normal,
+                core.faces[edge.faces[1] as usize].normal,
+            );
+            let e1 = (n0 - n0.dot(&t) * t)
+                .try_normalize(0.0)
+                .unwrap_or_else(|| any_perpendicular(&t));
+            let mut e2 = t.cross(&e1);
+            if e2.dot(&n1) < 0.0 {
+                e2 = -e2;
+            }
+            let alpha = n0.cross(&n1).norm().atan2(n0.dot(&n1));
+            let (sin_alpha, cos_alpha) = alpha.sin_cos();
+            let volume = length * alpha * r * r / 2.0;
+            let moment = a * volume
+                + t * (length * length / 2.0 * alpha * r * r / 2.0)
+                + (e1 * sin_alpha + e2 * (1.0 - cos_alpha)) * (length * r * r * r / 3.0);
+            edges.push(EdgeData {
+                a: ia,
+                b: ib,
+                t,
+                e1,
+                e2,
+                length,
+                alpha,
+                cos_alpha,
+                sin_alpha,
+                volume,
+                moment,
+                area: r * alpha * length,
+            });
+        }
+
+        let mut sectors = Vec::with_capacity(vertices.len());
+        let mut corners = Vec::new();
+        let mut arc_normals = Vec::new();
+        let mut directions = Vec::new();
+        for (v, position) in vertices.iter().enumerate() {
+            let mut normals: Vec<Vector3<f64>> = ordered_vertex_faces(core, v, position)
+                .into_iter()
+                .map(|f| core.faces[f as usize].normal)
+                .collect();
+            if normals.len() < 3 {
+                continue;
+            }
+            if fan_solid_angle(&normals) < 0.0 {
+                normals.reverse();
+            }
+            let solid_angle = fan_solid_angle(&normals);
+            let corner_start = corners.len() as u32;
+            let mut cone_first = Vector3::zeros();
+            for i in 0..normals.len() {
+                let (p, q) = (normals[i], normals[(i + 1) % normals.len()]);
+                let cross = p.cross(&q);
+                let sin_theta = cross.norm();
+                let m = if sin_theta > 0.0 {
+                    cross / sin_theta
+                } else {
+                    Vector3::zeros()
+                };
+                cone_first += 0.5 * sin_theta.atan2(p.dot(&q)) * m;
+                corners.push(p);
+                arc_normals.push(m);
+            }
+            let point_start = directions.len() as u32;
+            for j in 1..normals.len() - 1 {
+                subdivide(
+                    [normals[0], normals[j], normals[j + 1]],
+                    SECTOR_LEVELS,
+                    &mut directions,
+                );
+            }
+            let volume = r * r * r / 3.0 * solid_angle;
+            sectors.push(SectorData {
+                vertex: v as u32,
+                corner_start,
+                corner_count: normals.len() as u32,
+                point_start,
+                point_count: directions.len() as u32 - point_start,
+                solid_angle,
+                cone_first,
+                volume,
+                moment: position * volume + cone_first * (r * r * r * r / 4.0),
+            });
+        }
+
+        let surface_area = faces.iter().map(|f| f.area).sum::<f64>()
+            + edges.iter().map(|e| e.area).sum::<f64>()
+            + sectors.iter().map(|s| r * r * s.solid_angle).sum::<f64>();
+        Self {
+            radius: r,
+            volume: shape.volume,
+            surface_area,
+            bounding_radius: shape.bounding_radius,
+            vertices,
+            loops,
+            wall_normals,
+            faces,
+            edges,
+            sectors,
+            corners,
+            arc_normals,
+            directions,
+            core_volume,
+            core_moment,
+        }
+    }
+
+    /// Total surface area of the dilated solid, m² (S_c + 2 M_c r + 4π r²).
+    pub fn surface_area(&self) -> f64 {
+        self.surface_area
+    }
+
+    /// Volume of the dilated solid, m³ (the shape's Steiner volume).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+}
+
+/// Solid angle of the spherical polygon with corners `c` (fan of Van Oosterom–Strackee
+/// triangles), signed (positive counter-clockwise seen from outside).
+fn fan_solid_angle(c: &[Vector3<f64>]) -> f64 {
+    (1..c.len() - 1)
+        .map(|j| triangle_solid_angle(&c[0], &c[j], &c[j + 1]))
+        .sum()
+}
+
+fn triangle_solid_angle(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
+    2.0 * a
+        .dot(&b.cross(c))
+        .atan2(1.0 + a.dot(b) + b.dot(c) + c.dot(a))
+}
+
+/// Pushes the quadrature directions of a spherical triangle, split `levels` times at its
+/// edge midpoints: direction of each piece's centroid, weight its exact solid angle.
+fn subdivide(t: [Vector3<f64>; 3], levels: usize, out: &mut Vec<[f64; 4]>) {
+    if levels == 0 {
+        let w = triangle_solid_angle(&t[0], &t[1], &t[2]);
+        let u = (t[0] + t[1] + t[2])
+            .try_normalize(0.0)
+            .unwrap_or_else(|| t[0]);
+        out.push([u.x, u.y, u.z, w]);
+        return;
+    }
+    let mid = |i: usize, j: usize| (t[i] + t[j]).try_normalize(0.0).unwrap_or_else(|| t[i]);
+    let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
+    subdivide([t[0], m01, m20], levels - 1, out);
+    subdivide([m01, t[1], m12], levels - 1, out);
+    subdivide([m20, m12, t[2]], levels - 1, out);
+    subdivide([m01, m12, m20], levels - 1, out);
+}
+
+/// The faces around vertex `v` in cyclic order (walking across the edges), falling back to
+/// sorting by angle about the vertex direction.
+fn ordered_vertex_faces(core: &ConvexCore, v: usize, position: &Vector3<f64>) -> Vec<u32> {
+    let around = &core.vertex_faces[v];
+    if let Some(walk) = walk_vertex_faces(core, v, around) {
+        return walk;
+    }
+    let mean = core
+        .vertices
+        .iter()
+        .fold(Vector3::zeros(), |s, p| s + p.coords)
+        / core.vertices.len() as f64;
+    let d = (position - mean)
+        .try_normalize(0.0)
+        .unwrap_or_else(Vector3::z);
+    let u1 = any_perpendicular(&d);
+    let u2 = d.cross(&u1);
+    let mut keyed: Vec<(f64, u32)> = around
+        .iter()
+        .filter_map(|&f| {
+            let n = core.faces[f as usize].normal;
+            let h = n.dot(&d);
+            (h > 0.0).then(|| ((n.dot(&u2) / h).atan2(n.dot(&u1) / h), f))
+        })
+        .collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    keyed.into_iter().map(|k| k.1).collect()
+}
+
+fn walk_vertex_faces(core: &ConvexCore, v: usize, around: &[u32]) -> Option<Vec<u32>> {
+    let start = *around.first()?;
+    let edges_here = core.vertex_edges.get(v)?;
+    let mut order = Vec::with_capacity(around.len());
+    let mut face = start;
+    loop {
+        order.push(face);
+        if order.len() > around.len() {
+            return None;
+        }
+        let loop_vertices = &core.faces.get(face as usize)?.vertices;
+        let at = loop_vertices.iter().position(|&i| i as usize == v)?;
+        let previous = loop_vertices[(at + loop_vertices.len() - 1) % loop_vertices.len()];
+        let edge = edges_here
+            .iter()
+            .filter_map(|&e| core.edges.get(e as usize))
+            .find(|e| {
+                (e.vertices[0] as usize == v && e.vertices[1] == previous)
+                    || (e.vertices[1] as usize == v && e.vertices[0] == previous)
+            })?;
+        face = if edge.faces[0] == face {
+            edge.faces[1]
+        } else {
+            edge.faces[0]
+        };
+        if face == start {
+            break;
+        }
+    }
+    (order.len() == around.len()).then_some(order)
+}
+
+/// Sums over the wet part of a planar polygon: area, ∫h, ∫h², ∫x h.
+#[derive(Clone, Copy, Default)]
+struct PlaneSums {
+    area: f64,
+    h: f64,
+    hh: f64,
+    xh: Vector3<f64>,
+}
+
+impl PlaneSums {
+    #[inline(always)]
+    fn triangle(&mut self, p: [Vector3<f64>; 3], h: [f64; 3], n: &Vector3<f64>) {
+        let area = 0.5 * n.dot(&(p[1] - p[0]).cross(&(p[2] - p[0])));
+        let sh = h[0] + h[1] + h[2];
+        self.area += area;
+        self.h += area * sh * (1.0 / 3.0);
+        let a12 = area * (1.0 / 12.0);
+        self.hh += a12 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2] + sh * sh);
+        self.xh += (p[0] * (h[0] + sh) + p[1] * (h[1] + sh) + p[2] * (h[2] + sh)) * a12;
+    }
+
+    /// The part of triangle `p` (heights `h`, counter-clockwise about `n`) where h < 0.
+    #[inline(always)]
+    fn clipped(&mut self, p: [Vector3<f64>; 3], h: [f64; 3], n: &Vector3<f64>) {
+        let wet = [h[0] < 0.0, h[1] < 0.0, h[2] < 0.0];
+        let count = wet.iter().filter(|&&w| w).count();
+        match count {
+            0 => {}
+            3 => self.triangle(p, h, n),
+            1 => {
+                let i = if wet[0] { 0 } else if wet[1] { 1 } else { 2 };
+                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+                let qij = p[i] + (p[j] - p[i]) * (h[i] / (h[i] - h[j]));
+                let qik = p[i] + (p[k] - p[i]) * (h[i] / (h[i] - h[k]));
+                self.triangle([p[i], qij, qik], [h[i], 0.0, 0.0], n);
+            }
+            _ => {
+                let k = if !wet[0] { 0 } else if !wet[1] { 1 } else { 2 };
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let qki = p[i] + (p[k] - p[i]) * (h[i] / (h[i] - h[k]));
+                let qjk = p[j] + (p[k] - p[j]) * (h[j] / (h[j] - h[k]));
+                self.triangle([qki, p[i], p[j]], [0.0, h[i], h[j]], n);
+                self.triangle([qki, p[j], qjk], [0.0, h[j], 0.0], n);
+            }
+        }
+    }
+}
+
+/// Volume, first moment (body frame, about the body origin), wetted and exposed areas.
+#[derive(Clone, Copy, Default)]
+struct Totals {
+    volume: f64,
+    moment: Vector3<f64>,
+    wet: f64,
+    top: f64,
+}
+
+impl Totals {
+    /// Adds the divergence-theorem terms of a boundary polygon with outward normal `n`
+    /// (κ = k·n) from its wet sums, with `sign` ±1.
+    #[inline(always)]
+    fn add_boundary(&mut self, s: &PlaneSums, kappa: f64, k: &Vector3<f64>, sign: f64) {
+        let f = sign * kappa;
+        self.volume += f * s.h;
+        self.moment += (s.xh - k * (0.5 * s.hh)) * f;
+    }
+}
+
+/// Wet sums over a face loop offset by `shift` along the face normal (`dh` = k·shift).
+#[inline(always)]
+fn polygon_sums(
+    g: &SubmergedGeometry,
+    face: &FaceData,
+    heights: &[f64],
+    shift: &Vector3<f64>,
+    dh: f64,
+    normal: &Vector3<f64>,
+) -> PlaneSums {
+    let mut s = PlaneSums::default();
+    let lp = &g.loops[face.start as usize..(face.start + face.count) as usize];
+    let i0 = lp[0] as usize;
+    let (p0, h0) = (g.vertices[i0] + shift, heights[i0] + dh);
+    for w in lp[1..].windows(2) {
+        let (i1, i2) = (w[0] as usize, w[1] as usize);
+        s.clipped(
+            [p0, g.vertices[i1] + shift, g.vertices[i2] + shift],
+            [h0, heights[i1] + dh, heights[i2] + dh],
+            normal,
+        );
+    }
+    s
+}
+
+/// Integrals over the wet part of a wedge cross-section (s ∈ [0, L], ρ ∈ [0, r], wet where
+/// h_a + τ s + κ ρ < 0): ∫ρ, ∫ρ s, ∫ρ² (dρ ds), and the wet length at ρ = r.
+#[derive(Clone, Copy, Default)]
+struct SectionSums {
+    i0: f64,
+    is: f64,
+    irr: f64,
+}
+
+impl SectionSums {
+    #[inline(always)]
+    fn triangle(&mut self, p: [[f64; 2]; 3]) {
+        let area = 0.5
+            * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
+        let (ss, sr) = (p[0][0] + p[1][0] + p[2][0], p[0][1] + p[1][1] + p[2][1]);
+        self.i0 += area * sr * (1.0 / 3.0);
+        let a12 = area * (1.0 / 12.0);
+        self.irr += a12 * (p[0][1] * p[0][1] + p[1][1] * p[1][1] + p[2][1] * p[2][1] + sr * sr);
+        self.is += a12 * (p[0][0] * p[0][1] + p[1][0] * p[1][1] + p[2][0] * p[2][1] + ss * sr);
+    }
+
+    #[inline(always)]
+    fn clipped(&mut self, p: [[f64; 2]; 3], h: [f64; 3]) {
+        let wet = [h[0] < 0.0, h[1] < 0.0, h[2] < 0.0];
+        let count = wet.iter().filter(|&&w| w).count();
+        let lerp = |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+        match count {
+            0 => {}
+            3 => self.triangle(p),
+            1 => {
+                let i = if wet[0] { 0 } else if wet[1] { 1 } else { 2 };
+                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+                let qij = lerp(p[i], p[j], h[i] / (h[i] - h[j]));
+                let qik = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
+                self.triangle([p[i], qij, qik]);
+            }
+            _ => {
+                let k = if !wet[0] { 0 } else if !wet[1] { 1 } else { 2 };
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let qki = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
+                let qjk = lerp(p[j], p[k], h[j] / (h[j] - h[k]));
+                self.triangle([qki, p[i], p[j]]);
+                self.triangle([qki, p[j], qjk]);
+            }
+        }
+    }
+}
+
+/// (sin θ, cos θ) for θ ∈ [0, π]: Taylor series of θ/4 (truncation below 1e-14) and two
+/// angle doublings; a few times faster than the library's `sin_cos`.
+#[inline(always)]
+fn sin_cos_0_pi(theta: f64) -> (f64, f64) {
+    let x = 0.25 * theta;
+    let x2 = x * x;
+    // Horner forms of the series with the reciprocal factorial ratios as constants (no
+    // division).
+    let mut s = x
+        * (1.0
+            - x2 * (1.0 / 6.0)
+                * (1.0
+                    - x2 * (1.0 / 20.0)
+                        * (1.0
+                            - x2 * (1.0 / 42.0)
+                                * (1.0
+                                    - x2 * (1.0 / 72.0)
+                                        * (1.0 - x2 * (1.0 / 110.0) * (1.0 - x2 * (1.0 / 156.0)))))));
+    let mut c = 1.0
+        - x2 * 0.5
+            * (1.0
+                - x2 * (1.0 / 12.0)
+                    * (1.0
+                        - x2 * (1.0 / 30.0)
+                            * (1.0
+                                - x2 * (1.0 / 56.0)
+                                    * (1.0
+                                        - x2 * (1.0 / 90.0)
+                                            * (1.0 - x2 * (1.0 / 132.0) * (1.0 - x2 * (1.0 / 182.0)))))));
+    for _ in 0..2 {
+        let (s2, c2) = (2.0 * s * c, c * c - s * s);
+        s = s2;
+        c = c2;
+    }
+    (s, c)
+}
+
+/// Fraction of a segment wet (h < 0) for end heights h0, h1 (linear in between).
+#[inline(always)]
+fn wet_fraction(h0: f64, h1: f64) -> f64 {
+    match (h0 < 0.0, h1 < 0.0) {
+        (true, true) => 1.0,
+        (false, false) => 0.0,
+        (true, false) => h0 / (h0 - h1),
+        (false, true) => h1 / (h1 - h0),
+    }
+}
+
+/// ∫ κ dφ from direction `a` to direction `b` (unit 2D vectors, angle increasing), with
+/// κ = c1 cos φ + c2 sin φ.
+#[inline(always)]
+fn kappa_integral(c1: f64, c2: f64, a: [f64; 2], b: [f64; 2]) -> f64 {
+    c1 * (b[1] - a[1]) - c2 * (b[0] - a[0])
+}
+
+/// Whether unit vector `d` lies strictly inside the wedge of angles (0, α), α < π.
+#[inline(always)]
+fn inside_wedge(d: [f64; 2], cos_alpha: f64, sin_alpha: f64) -> bool {
+    d[1] > 0.0 && d[0] * sin_alpha - d[1] * cos_alpha > 0.0
+}
+
+/// Upward projected area of a whole dry wedge cylinder: r L ∫_0^α max(0, κ) dφ.
+#[inline(always)]
+fn dry_wedge_top(e: &EdgeData, r: f64, c1: f64, c2: f64) -> f64 {
+    let end = [e.cos_alpha, e.sin_alpha];
+    let (k0, k1) = (c1, c1 * e.cos_alpha + c2 * e.sin_alpha);
+    let integral = if k0 >= 0.0 && k1 >= 0.0 {
+        kappa_integral(c1, c2, [1.0, 0.0], end)
+    } else if k0 <= 0.0 && k1 <= 0.0 {
+        0.0
+    } else {
+        let a = (c1 * c1 + c2 * c2).sqrt();
+        let mut z = [-c2 / a, c1 / a];
+        if !inside_wedge(z, e.cos_alpha, e.sin_alpha) {
+            z = [-z[0], -z[1]];
+        }
+        if k0 > 0.0 {
+            kappa_integral(c1, c2, [1.0, 0.0], z)
+        } else {
+            kappa_integral(c1, c2, z, end)
+        }
+    };
+    r * e.length * integral.max(0.0)
+}
+
+/// The part of a dilated body below the water plane z = 0, world frame.
+///
+/// `geometry` of the body's shape, `position` of its centroid (m) and `orientation`
+/// (body → world). See the [module documentation](self) for the method and its accuracy.
 pub fn submerged(
     geometry: &SubmergedGeometry,
     position: &Point3<f64>,
     orientation: &UnitQuaternion<f64>,
 ) -> Submerged {
-    let _ = (geometry, orientation);
-    Submerged {
+    let g = geometry;
+    let pz = position.z;
+    let rot = orientation.to_rotation_matrix();
+    let m = rot.matrix();
+    // World up in the body frame: the third row of R.
+    let k = Vector3::new(m[(2, 0)], m[(2, 1)], m[(2, 2)]);
+    let r = g.radius;
+    let full = Submerged {
+        volume: g.volume,
         centre: *position,
-        ..Submerged::default()
+        wetted_area: g.surface_area,
+        exposed_top_area: 0.0,
+    };
+    if pz + g.bounding_radius < 0.0 {
+        return full;
     }
+    let n = g.vertices.len();
+    let mut heights = [0.0f64; MAX_CORE_POINTS];
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (h, v) in heights[..n].iter_mut().zip(&g.vertices) {
+        *h = k.dot(v) + pz;
+        lo = lo.min(*h);
+        hi = hi.max(*h);
+    }
+    if hi + r < 0.0 {
+        return full;
+    }
+    let heights = &heights[..n];
+    let dry_body = lo - r >= 0.0;
+    let mut tot = Totals::default();
+
+    // Core.
+    let core_state = if hi < 0.0 {
+        tot.volume += g.core_volume;
+        tot.moment += g.core_moment;
+        State::Wet
+    } else if lo >= 0.0 {
+        State::Dry
+    } else {
+        State::Cut
+    };
+
+    // Faces: slabs, the core's faces where needed.
+    for face in &g.faces {
+        let nrm = &face.normal;
+        let kappa = k.dot(nrm);
+        let lp = &g.loops[face.start as usize..(face.start + face.count) as usize];
+        let (mut flo, mut fhi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &i in lp {
+            flo = flo.min(heights[i as usize]);
+            fhi = fhi.max(heights[i as usize]);
+        }
+        let rk = r * kappa;
+        let (slo, shi) = (flo + rk.min(0.0), fhi + rk.max(0.0));
+        let slab_cut = r > 0.0 && slo < 0.0 && shi >= 0.0;
+        if core_state == State::Cut && !slab_cut {
+            let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
+            tot.add_boundary(&s, kappa, &k, 1.0);
+        }
+        if r == 0.0 {
+            // The face itself is the surface.
+            if core_state == State::Wet {
+                tot.wet += face.area;
+            } else if core_state == State::Dry {
+                tot.top += face.area * kappa.max(0.0);
+            } else {
+                let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
+                tot.wet += s.area;
+                tot.top += (face.area - s.area) * kappa.max(0.0);
+            }
+            continue;
+        }
+        if shi < 0.0 {
+            tot.volume += face.slab_volume;
+            tot.moment += face.slab_moment;
+            tot.wet += face.area;
+            continue;
+        }
+        if slo >= 0.0 {
+            tot.top += face.area * kappa.max(0.0);
+            continue;
+        }
+        // Cut slab: inner face (unless it cancels with the cut core), outer face, walls.
+        if core_state != State::Cut {
+            let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
+            tot.add_boundary(&s, kappa, &k, -1.0);
+        }
+        let shift = nrm * r;
+        let s = polygon_sums(g, face, heights, &shift, rk, nrm);
+        tot.add_boundary(&s, kappa, &k, 1.0);
+        tot.wet += s.area;
+        tot.top += (face.area - s.area) * kappa.max(0.0);
+        let walls = &g.wall_normals[face.start as usize..(face.start + face.count) as usize];
+        for (i, wn) in walls.iter().enumerate() {
+            let (ia, ib) = (lp[i] as usize, lp[(i + 1) % lp.len()] as usize);
+            let (ha, hb) = (heights[ia], heights[ib]);
+            if ha.min(hb) + rk.min(0.0) >= 0.0 {
+                continue;
+            }
+            let (a, b) = (g.vertices[ia], g.vertices[ib]);
+            let mut w = PlaneSums::default();
+            w.clipped([a, b, b + shift], [ha, hb, hb + rk], wn);
+            w.clipped([a, b + shift, a + shift], [ha, hb + rk, ha + rk], wn);
+            tot.add_boundary(&w, k.dot(wn), &k, 1.0);
+        }
+    }
+
+    if r > 0.0 {
+        for e in &g.edges {
+            edge_wedge(g, e, heights, &k, r, &mut tot);
+        }
+        for s in &g.sectors {
+            vertex_sector(g, s, heights, &k, r, &mut tot);
+        }
+    }
+
+    if dry_body || tot.volume <= 0.0 {
+        return Submerged {
+            volume: 0.0,
+            centre: *position,
+            wetted_area: 0.0,
+            exposed_top_area: tot.top,
+        };
+    }
+    let volume = tot.volume.min(g.volume);
+    let local = tot.moment / tot.volume;
+    Submerged {
+        volume,
+        centre: position + rot * local,
+        wetted_area: tot.wet.min(g.surface_area),
+        exposed_top_area: tot.top,
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum State {
+    Wet,
+    Dry,
+    Cut,
+}
+
+/// Edge wedge: precomputed when wholly wet, projected area when wholly dry, else the
+/// φ-quadrature of exactly integrated cross-sections.
+#[inline]
+fn edge_wedge(
+    g: &SubmergedGeometry,
+    e: &EdgeData,
+    heights: &[f64],
+    k: &Vector3<f64>,
+    r: f64,
+    tot: &mut Totals,
+) {
+    let (ha, hb) = (heights[e.a as usize], heights[e.b as usize]);
+    let (hlo, hhi) = (ha.min(hb), ha.max(hb));
+    if hhi + r < 0.0 {
+        tot.volume += e.volume;
+        tot.moment += e.moment;
+        tot.wet += e.area;
+        return;
+    }
+    let (c1, c2) = (k.dot(&e.e1), k.dot(&e.e2));
+    if hlo - r >= 0.0 {
+        tot.top += dry_wedge_top(e, r, c1, c2);
+        return;
+    }
+    // Exact range of κ over [0, α].
+    let a = (c1 * c1 + c2 * c2).sqrt();
+    let k_end = c1 * e.cos_alpha + c2 * e.sin_alpha;
+    let (mut kmin, mut kmax) = (c1.min(k_end), c1.max(k_end));
+    if a > 0.0 {
+        let d = [c1 / a, c2 / a];
+        if inside_wedge(d, e.cos_alpha, e.sin_alpha) {
+            kmax = a;
+        }
+        if inside_wedge([-d[0], -d[1]], e.cos_alpha, e.sin_alpha) {
+            kmin = -a;
+        }
+    }
+    if hhi + r * kmax.max(0.0) < 0.0 {
+        tot.volume += e.volume;
+        tot.moment += e.moment;
+        tot.wet += e.area;
+        return;
+    }
+    if hlo + r * kmin.min(0.0) >= 0.0 {
+        tot.top += dry_wedge_top(e, r, c1, c2);
+        return;
+    }
+
+    // Breakpoints: κ = −h_a/r, κ = −h_b/r (cut line through a far corner), κ = 0.
+    let mut points = [[0.0f64; 2]; 7];
+    points[0] = [1.0, 0.0];
+    let mut count = 1;
+    if a > 0.0 {
+        let u0 = [c1 / a, c2 / a];
+        for v in [-ha / r, -hb / r, 0.0] {
+            let gamma = v / a;
+            if gamma.abs() >= 1.0 {
+                continue;
+            }
+            let sigma = (1.0 - gamma * gamma).sqrt();
+            for sgn in [1.0, -1.0] {
+                let d = [
+                    gamma * u0[0] - sgn * sigma * u0[1],
+                    gamma * u0[1] + sgn * sigma * u0[0],
+                ];
+                if inside_wedge(d, e.cos_alpha, e.sin_alpha) {
+                    points[count] = d;
+                    count += 1;
+                }
+            }
+        }
+    }
+    points[count] = [e.cos_alpha, e.sin_alpha];
+    count += 1;
+    // Sort by angle (−cos φ increases on [0, π]).
+    let pts = &mut points[..count];
+    for i in 1..pts.len() {
+        let mut j = i;
+        while j > 0 && pts[j - 1][0] < pts[j][0] {
+            pts.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+
+    let l = e.length;
+    let (mut v0, mut vs, mut vc, mut vsn, mut wet_len, mut top) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for w in pts.windows(2) {
+        let (ua, ub) = (w[0], w[1]);
+        let cross = ua[0] * ub[1] - ua[1] * ub[0];
+        let dot = ua[0] * ub[0] + ua[1] * ub[1];
+        if cross <= 0.0 && dot > 0.0 {
+            continue;
+        }
+        let delta = cross.atan2(dot);
+        for &(lambda, weight) in &GAUSS {
+            let (st, ct) = sin_cos_0_pi(lambda * delta);
+            let (cos, sin) = (ua[0] * ct - ua[1] * st, ua[0] * st + ua[1] * ct);
+            let wt = weight * delta;
+            let kappa = c1 * cos + c2 * sin;
+            let rk = r * kappa;
+            let mut sec = SectionSums::default();
+            sec.clipped([[0.0, 0.0], [l, 0.0], [l, r]], [ha, hb, hb + rk]);
+            sec.clipped([[0.0, 0.0], [l, r], [0.0, r]], [ha, hb + rk, ha + rk]);
+            let wl = l * wet_fraction(ha + rk, hb + rk);
+            v0 += wt * sec.i0;
+            vs += wt * sec.is;
+            vc += wt * sec.irr * cos;
+            vsn += wt * sec.irr * sin;
+            wet_len += wt * wl;
+            top += wt * (l - wl) * kappa.max(0.0);
+        }
+    }
+    let pa = &g.vertices[e.a as usize];
+    tot.volume += v0;
+    tot.moment += pa * v0 + e.t * vs + e.e1 * vc + e.e2 * vsn;
+    tot.wet += r * wet_len;
+    tot.top += r * top;
+}
+
+/// Vertex sector: precomputed when wholly wet, projected area when wholly dry, else the
+/// direction quadrature with exact radial integrals.
+#[inline]
+fn vertex_sector(
+    g: &SubmergedGeometry,
+    s: &SectorData,
+    heights: &[f64],
+    k: &Vector3<f64>,
+    r: f64,
+    tot: &mut Totals,
+) {
+    let d = heights[s.vertex as usize];
+    let r2 = r * r;
+    if d + r < 0.0 {
+        tot.volume += s.volume;
+        tot.moment += s.moment;
+        tot.wet += r2 * s.solid_angle;
+        return;
+    }
+    let corners =
+        &g.corners[s.corner_start as usize..(s.corner_start + s.corner_count) as usize];
+    let points = &g.directions[s.point_start as usize..(s.point_start + s.point_count) as usize];
+    let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in corners {
+        let z = k.dot(c);
+        umin = umin.min(z);
+        umax = umax.max(z);
+    }
+    if d - r >= 0.0 || (d - r < 0.0 && d + r >= 0.0 && sector_range_dry(g, s, k, d, r, umin)) {
+        // Dry: the upward projected area of the sphere patch.
+        if umin >= 0.0 {
+            tot.top += r2 * k.dot(&s.cone_first);
+        } else if umax > 0.0 {
+            let mut sum = 0.0;
+            for p in points {
+                let z = k.x * p[0] + k.y * p[1] + k.z * p[2];
+                sum += p[3] * z.max(0.0);
+            }
+            tot.top += r2 * sum;
+        }
+        return;
+    }
+    if sector_range_wet(g, s, k, d, r, umax) {
+        tot.volume += s.volume;
+        tot.moment += s.moment;
+        tot.wet += r2 * s.solid_angle;
+        return;
+    }
+    let (mut v3, mut m4, mut wet, mut top) = (0.0, Vector3::zeros(), 0.0, 0.0);
+    for p in points {
+        let u = Vector3::new(p[0], p[1], p[2]);
+        let z = k.dot(&u);
+        let (rho0, rho1) = if z > 0.0 {
+            (0.0, (-d / z).clamp(0.0, r))
+        } else if z < 0.0 {
+            ((d / -z).clamp(0.0, r), r)
+        } else if d < 0.0 {
+            (0.0, r)
+        } else {
+            (0.0, 0.0)
+        };
+        let (a3, b3) = (rho0 * rho0 * rho0, rho1 * rho1 * rho1);
+        v3 += p[3] * (b3 - a3);
+        m4 += u * (p[3] * (b3 * rho1 - a3 * rho0));
+        if d + r * z < 0.0 {
+            wet += p[3];
+        } else {
+            top += p[3] * z.max(0.0);
+        }
+    }
+    let volume = v3 / 3.0;
+    tot.volume += volume;
+    tot.moment += g.vertices[s.vertex as usize] * volume + m4 / 4.0;
+    tot.wet += r2 * wet;
+    tot.top += r2 * top;
+}
+
+/// Whether the whole sector is above water, using the exact least k·u over the cone.
+#[inline]
+fn sector_range_dry(
+    g: &SubmergedGeometry,
+    s: &SectorData,
+    k: &Vector3<f64>,
+    d: f64,
+    r: f64,
+    umin_corners: f64,
+) -> bool {
+    if d + r * umin_corners.min(0.0) < 0.0 {
+        return false;
+    }
+    let umin = cone_extreme(g, s, &-k).map_or(umin_corners, |m| -m);
+    d + r * umin.min(0.0) >= 0.0
+}
+
+/// Whether the whole sector is below water, using the exact greatest k·u over the cone.
+#[inline]
+fn sector_range_wet(
+    g: &SubmergedGeometry,
+    s: &SectorData,
+    k: &Vector3<f64>,
+    d: f64,
+    r: f64,
+    umax_corners: f64,
+) -> bool {
+    if d + r * umax_corners.max(0.0) >= 0.0 {
+        return false;
+    }
+    let umax = cone_extreme(g, s, k).unwrap_or(umax_corners);
+    d + r * umax.max(0.0) < 0.0
+}
+
+/// Greatest w·u over the cone when it is reached off the corners (inside the cone or inside
+/// an arc), else None.
+fn cone_extreme(g: &SubmergedGeometry, s: &SectorData, w: &Vector3<f64>) -> Option<f64> {
+    let range = s.corner_start as usize..(s.corner_start + s.corner_count) as usize;
+    let (corners, normals) = (&g.corners[range.clone()], &g.arc_normals[range]);
+    if normals.iter().all(|m| m.dot(w) >= 0.0) {
+        return Some(1.0);
+    }
+    let mut best: Option<f64> = None;
+    for (i, m) in normals.iter().enumerate() {
+        let (p, q) = (corners[i], corners[(i + 1) % corners.len()]);
+        let proj = w - m * m.dot(w);
+        if p.cross(&proj).dot(m) > 0.0 && proj.cross(&q).dot(m) > 0.0 {
+            let value = proj.norm();
+            best = Some(best.map_or(value, |b: f64| b.max(value)));
+        }
+    }
+    best
 }
