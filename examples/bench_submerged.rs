@@ -1,8 +1,9 @@
 //! Micro-benchmark of `hydro::submerged`: `cargo run --release --example bench_submerged`.
 //!
-//! A hexagonal floe (circumradius 5 m, thickness 1 m, dilation radius 0.05 m) floating near
-//! its draft (centroid between −0.45 and −0.35 m) with random small tilts (up to ±0.05 rad
-//! about x and y, any heading). Prints ns per call (best of several passes over 4096
+//! A hexagonal floe (circumradius 5 m, thickness 1 m, dilation radius 0.05 or 0.1 m) floating
+//! near its draft (centroid between −0.45 and −0.35 m, so freeboard 0.05–0.15 m: the
+//! waterline runs near the rounded top rim) with random tilts about x and y (none, up to
+//! ±0.01 and ±0.05 rad; any heading). Prints ns per call (best of 20 passes over 4096
 //! precomputed poses) and, for comparison, the same for a fully submerged and a dry floe.
 
 use std::hint::black_box;
@@ -56,42 +57,44 @@ fn main() {
         let core = floe_prism_core(&planform, 1.0, r).unwrap();
         let (shape, _) = DilatedShape::new(core, r).unwrap();
         let geometry = SubmergedGeometry::new(&shape);
-        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-        let floating: Vec<_> = (0..4096)
-            .map(|_| {
-                (
-                    Point3::new(
-                        rng.range(-50.0, 50.0),
-                        rng.range(-50.0, 50.0),
-                        rng.range(-0.45, -0.35),
-                    ),
-                    UnitQuaternion::from_euler_angles(
-                        rng.range(-0.05, 0.05),
-                        rng.range(-0.05, 0.05),
-                        rng.range(-3.2, 3.2),
-                    ),
-                )
-            })
-            .collect();
-        let deep: Vec<_> = floating
-            .iter()
-            .map(|(p, q)| (Point3::new(p.x, p.y, -20.0), *q))
-            .collect();
-        let dry: Vec<_> = floating
-            .iter()
-            .map(|(p, q)| (Point3::new(p.x, p.y, 20.0), *q))
-            .collect();
-        if std::env::var("ONLY_DRY").is_ok() {
-            for _ in 0..50 {
-                time_per_call(&geometry, &dry);
+        for tilt in [0.0, 0.01, 0.05] {
+            let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+            let floating: Vec<_> = (0..4096)
+                .map(|_| {
+                    (
+                        Point3::new(
+                            rng.range(-50.0, 50.0),
+                            rng.range(-50.0, 50.0),
+                            rng.range(-0.45, -0.35),
+                        ),
+                        UnitQuaternion::from_euler_angles(
+                            rng.range(-tilt, tilt),
+                            rng.range(-tilt, tilt),
+                            rng.range(-3.2, 3.2),
+                        ),
+                    )
+                })
+                .collect();
+            let deep: Vec<_> = floating
+                .iter()
+                .map(|(p, q)| (Point3::new(p.x, p.y, -20.0), *q))
+                .collect();
+            let dry: Vec<_> = floating
+                .iter()
+                .map(|(p, q)| (Point3::new(p.x, p.y, 20.0), *q))
+                .collect();
+            if std::env::var("ONLY_DRY").is_ok() {
+                for _ in 0..50 {
+                    time_per_call(&geometry, &dry);
+                }
+                return;
             }
-            return;
-        }
-        println!(
-            "hexagonal floe 10 m x 1 m, r = {r} m: floating {:.0} ns/call, submerged {:.1} ns/call, dry {:.0} ns/call",
+            println!(
+            "hexagonal floe 10 m x 1 m, r = {r} m, tilts up to {tilt} rad: floating {:.0} ns/call, submerged {:.1} ns/call, dry {:.0} ns/call",
             time_per_call(&geometry, &floating),
             time_per_call(&geometry, &deep),
             time_per_call(&geometry, &dry)
         );
+        }
     }
 }

@@ -23,14 +23,18 @@ use rayon::prelude::*;
 
 use crate::collision::broad_phase::skin_exceeded;
 use crate::collision::contact_geometry::{contact_or_separation, separated_along};
-use crate::collision::BodyView;
+use crate::collision::contact_merge::{merge, same_plane};
+use crate::collision::{BodyView, ContactGeometry};
+use crate::contact::PairParameters;
 use crate::contact::{normal_force, tangential_force};
 use crate::dynamics::integrate::{drift, kick};
+use crate::dynamics::structure::InstantLoad;
+use crate::dynamics::Body;
 use crate::dynamics::{BodyKind, BoundaryKind};
 use crate::geometry::convex_core::MAX_CORE_POINTS;
 use crate::hydro::hydro_load;
 use crate::hydro::submerged::submerged;
-use crate::world::{pair_lookup, Contact, World};
+use crate::world::{pair_lookup, place_elements, Contact, World};
 
 /// A step could not be completed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -64,10 +68,15 @@ impl World {
             kick(b, 0.5 * dt);
             drift(b, dt);
         });
+        for structure in &mut self.state.structures {
+            structure.advance(dt);
+            place_elements(structure, &mut self.state.bodies);
+        }
         self.apply_boundary(start_time + dt);
         self.update_forces(dt, start_time + dt);
         let bodies = &mut self.state.bodies;
         for_each(&self.pool, bodies, |_, b| kick(b, 0.5 * dt));
+        self.record_structure_loads(dt);
         self.state.steps += 1;
         self.state.time = start_time + dt;
         if let Some(body) = self.state.bodies.iter().position(|b| {
@@ -101,6 +110,7 @@ impl World {
             self.refresh_derived();
         }
         self.update_forces(0.0, self.state.time);
+        self.record_structure_loads(0.0);
     }
 
     /// Periodic wrap or free-boundary removal of dynamic bodies, after the drift.
@@ -145,6 +155,7 @@ impl World {
             self.build_contact_index();
         }
         self.compute_contacts(dt);
+        self.merge_structure_contacts(dt);
         self.gather_forces(time);
         self.state.forces_current = true;
     }
@@ -333,6 +344,7 @@ impl World {
         let (bodies, shapes, vertices) = (&s.bodies, &s.shapes, &self.scratch.world_vertices);
         let (table, materials) = (&self.scratch.pair_table, s.materials.len());
         let boundary = s.settings.boundary;
+        let elements = &self.scratch.element_structure;
         let contacts = &mut s.contacts;
         for_each(&self.pool, contacts, |_, c| {
             let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
@@ -388,6 +400,7 @@ impl World {
                     }
                 }
             };
+            c.element_geometry = None;
             let Some(g) = geometry else {
                 c.spring = Vector3::zeros();
                 c.mode = None;
@@ -395,36 +408,168 @@ impl World {
                 c.force = Vector3::zeros();
                 return;
             };
+            if elements[c.a as usize].is_some() || elements[c.b as usize].is_some() {
+                // Against a structure element: merged by plane in the next stage.
+                c.element_geometry = Some(g);
+                return;
+            }
             let p = pair_lookup(table, materials, ba, bb);
-            let relative = bb.point_velocity(&(g.point - shift)) - ba.point_velocity(&g.point);
-            let approach = -relative.dot(&g.normal);
-            let effective_mass = match (ba.kind, bb.kind) {
-                (BodyKind::Kinematic, _) => bb.mass,
-                (_, BodyKind::Kinematic) => ba.mass,
-                _ => ba.mass * bb.mass / (ba.mass + bb.mass),
-            };
-            let n = normal_force(&g.patch, g.overlap, approach, effective_mass, p);
-            let kt = p.stiffness_ratio * n.stiffness;
-            let eta = if n.linear {
-                p.damping_linear
-            } else {
-                p.damping_hertz
-            };
-            let ct = eta * (kt * effective_mass).sqrt();
-            let ft = tangential_force(
-                &mut c.spring,
-                &g.normal,
-                &relative,
-                dt,
-                kt,
-                ct,
-                p.friction * n.magnitude,
-            );
-            c.force = g.normal * n.magnitude + ft;
-            c.point = n.point;
-            c.mode = Some(g.mode);
-            c.overlap = g.overlap;
+            apply_contact_law(c, &g, ba, bb, &shift, p, dt);
         });
+    }
+
+    /// Contacts of a body with the elements of a structure, merged by plane
+    /// ([`crate::collision::contact_merge`]): each group is one contact, evaluated on its lead
+    /// (lowest) contact slot with the lead's tangential history; the other slots of the group
+    /// carry no force and keep a copy of the history.
+    fn merge_structure_contacts(&mut self, dt: f64) {
+        if self.state.structures.is_empty() {
+            return;
+        }
+        let s = &mut self.state;
+        let elements = &self.scratch.element_structure;
+        // (body, structure, contact) of every touching element contact, grouped.
+        let mut touching: Vec<(u32, u32, u32)> = Vec::new();
+        for (k, c) in s.contacts.iter().enumerate() {
+            if c.element_geometry.is_some() {
+                let (body, element) = if elements[c.b as usize].is_some() {
+                    (c.a, c.b)
+                } else {
+                    (c.b, c.a)
+                };
+                touching.push((body, elements[element as usize].expect("element"), k as u32));
+            }
+        }
+        touching.sort_unstable();
+        let counts = &mut self.scratch.structure_contacts;
+        counts.clear();
+        counts.resize(s.structures.len(), 0);
+        let (table, materials) = (&self.scratch.pair_table, s.materials.len());
+        let tolerance_of = |s: &crate::world::WorldState, body: u32, structure: u32| {
+            s.shapes[s.bodies[body as usize].shape as usize].dilation_radius
+                + s.structures[structure as usize].dilation_radius
+        };
+        let mut start = 0;
+        while start < touching.len() {
+            let (body, structure, _) = touching[start];
+            let mut end = start;
+            while end < touching.len() && touching[end].0 == body && touching[end].1 == structure {
+                end += 1;
+            }
+            let tolerance = tolerance_of(s, body, structure);
+            let oriented =
+                |contacts: &[Contact], k: u32| oriented_geometry(&contacts[k as usize], body);
+            let mut assigned = vec![false; end - start];
+            for lead in 0..(end - start) {
+                if assigned[lead] {
+                    continue;
+                }
+                let lead_geometry = oriented(&s.contacts, touching[start + lead].2);
+                let mut members = vec![lead_geometry];
+                let mut slots = vec![touching[start + lead].2];
+                assigned[lead] = true;
+                let plane_of = |k: u32| {
+                    let c = &s.contacts[k as usize];
+                    let element = if c.a == body { c.b } else { c.a };
+                    let st = &s.structures[structure as usize];
+                    let index = st
+                        .elements
+                        .binary_search(&element)
+                        .expect("element of the structure");
+                    st.element_planes[index]
+                };
+                let mut planes = vec![plane_of(touching[start + lead].2)];
+                for other in (lead + 1)..(end - start) {
+                    let g = oriented(&s.contacts, touching[start + other].2);
+                    let plane = plane_of(touching[start + other].2);
+                    if !assigned[other]
+                        && (planes.contains(&plane) || same_plane(&lead_geometry, &g, tolerance))
+                    {
+                        planes.push(plane);
+                        assigned[other] = true;
+                        members.push(g);
+                        slots.push(touching[start + other].2);
+                    }
+                }
+                let merged = merge(&members);
+                // Evaluate as (A = the lead's element, B = the body).
+                let lead_slot = slots[0] as usize;
+                let element = {
+                    let c = &s.contacts[lead_slot];
+                    if c.a == body {
+                        c.b
+                    } else {
+                        c.a
+                    }
+                };
+                let (ba, bb) = (&s.bodies[element as usize], &s.bodies[body as usize]);
+                let p = pair_lookup(table, materials, ba, bb);
+                let mut record = s.contacts[lead_slot].clone();
+                if record.a == body {
+                    record.spring = -record.spring;
+                }
+                apply_contact_law(&mut record, &merged, ba, bb, &Vector3::zeros(), p, dt);
+                counts[structure as usize] += 1;
+                // Back into the slots, in each slot's own (a, b) orientation.
+                let sign = if s.contacts[lead_slot].a == body {
+                    -1.0
+                } else {
+                    1.0
+                };
+                for (n, &slot) in slots.iter().enumerate() {
+                    let c = &mut s.contacts[slot as usize];
+                    c.spring = record.spring * sign;
+                    if n == 0 {
+                        c.force = record.force * sign;
+                        c.point = record.point;
+                        c.mode = record.mode;
+                        c.overlap = record.overlap;
+                    } else {
+                        c.force = Vector3::zeros();
+                        c.mode = None;
+                        c.overlap = 0.0;
+                    }
+                }
+            }
+            start = end;
+        }
+        // Element contacts that do not touch: no force, no history.
+        for c in &mut s.contacts {
+            let is_element = elements[c.a as usize].is_some() || elements[c.b as usize].is_some();
+            if is_element && c.element_geometry.is_none() {
+                c.spring = Vector3::zeros();
+                c.mode = None;
+                c.overlap = 0.0;
+                c.force = Vector3::zeros();
+            }
+        }
+    }
+
+    /// Each structure's load at the end of the step (sum over its elements), accumulated over
+    /// `dt` (0: only recorded).
+    fn record_structure_loads(&mut self, dt: f64) {
+        let s = &mut self.state;
+        for (k, structure) in s.structures.iter_mut().enumerate() {
+            let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+            for &e in &structure.elements {
+                let b = &s.bodies[e as usize];
+                force += b.force;
+                moment += b.torque + (b.position - structure.position).cross(&b.force);
+            }
+            let inverse = structure.orientation.inverse();
+            let now = InstantLoad {
+                force,
+                moment,
+                body_force: inverse * force,
+                body_moment: inverse * moment,
+                contacts: self.scratch.structure_contacts.get(k).copied().unwrap_or(0),
+            };
+            if dt > 0.0 {
+                structure.accumulate(now, dt);
+            } else {
+                structure.last = now;
+            }
+        }
     }
 
     /// Per body: gravity, hydrodynamics (with water) and its contacts in contact order.
@@ -510,4 +655,54 @@ fn for_each<T: Send>(
                 .for_each(|(i, x)| f(i, x))
         });
     }
+}
+
+/// The contact law on geometry `g` between `ba` and `bb` (B seen shifted by `shift`): normal
+/// force with damping, tangential spring update, into the contact's force, point and mode.
+fn apply_contact_law(
+    c: &mut Contact,
+    g: &ContactGeometry,
+    ba: &Body,
+    bb: &Body,
+    shift: &Vector3<f64>,
+    p: &PairParameters,
+    dt: f64,
+) {
+    let relative = bb.point_velocity(&(g.point - shift)) - ba.point_velocity(&g.point);
+    let approach = -relative.dot(&g.normal);
+    let effective_mass = match (ba.kind, bb.kind) {
+        (BodyKind::Kinematic, _) => bb.mass,
+        (_, BodyKind::Kinematic) => ba.mass,
+        _ => ba.mass * bb.mass / (ba.mass + bb.mass),
+    };
+    let n = normal_force(&g.patch, g.overlap, approach, effective_mass, p);
+    let kt = p.stiffness_ratio * n.stiffness;
+    let eta = if n.linear {
+        p.damping_linear
+    } else {
+        p.damping_hertz
+    };
+    let ct = eta * (kt * effective_mass).sqrt();
+    let ft = tangential_force(
+        &mut c.spring,
+        &g.normal,
+        &relative,
+        dt,
+        kt,
+        ct,
+        p.friction * n.magnitude,
+    );
+    c.force = g.normal * n.magnitude + ft;
+    c.point = n.point;
+    c.mode = Some(g.mode);
+    c.overlap = g.overlap;
+}
+
+/// The element contact's geometry with its normal from the structure to `body`.
+fn oriented_geometry(c: &Contact, body: u32) -> ContactGeometry {
+    let mut g = c.element_geometry.expect("touching element contact");
+    if c.a == body {
+        g.normal = -g.normal;
+    }
+    g
 }

@@ -9,9 +9,12 @@ use nalgebra::{Point3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::collision::broad_phase::BroadPhase;
-use crate::collision::ContactMode;
+use crate::collision::{ContactGeometry, ContactMode};
 use crate::contact::{ContactLaw, Material, PairParameters};
+use crate::dynamics::structure::{LoadSample, Structure};
 use crate::dynamics::{time_step, Body, BodyKind, Boundary, BoundaryKind};
+use crate::geometry::triangle_mesh::TriangleMesh;
+use crate::geometry::ConvexCore;
 use crate::geometry::{box_core, DilatedShape, GeometryError};
 use crate::hydro::submerged::SubmergedGeometry;
 use crate::hydro::Water;
@@ -77,6 +80,9 @@ pub struct Contact {
     /// Periodic image of B that A meets: B is seen shifted by (ix Lx, iy Ly); (0, 0) for the
     /// ordinary pair.
     pub image: [i8; 2],
+    /// Geometry of this step against a structure element, before merging (transient).
+    #[serde(skip)]
+    pub(crate) element_geometry: Option<ContactGeometry>,
     /// While apart: the unit direction between the closest cores found last (A to B), used
     /// to skip the narrow phase while the pair stays separated along it; zero otherwise.
     pub separating_axis: Vector3<f64>,
@@ -93,6 +99,7 @@ impl Contact {
             force: Vector3::zeros(),
             point: Point3::origin(),
             image,
+            element_geometry: None,
             separating_axis: Vector3::zeros(),
         }
     }
@@ -127,6 +134,9 @@ pub struct WorldState {
     pub forces_current: bool,
     /// Whether the pair list needs a rebuild before the next step (bodies added or moved).
     pub search_needed: bool,
+    /// Rigid structures (their triangle elements are kinematic bodies).
+    #[serde(default)]
+    pub structures: Vec<Structure>,
     /// Bodies removed at a free boundary: (index, time in s).
     #[serde(default)]
     pub removals: Vec<(u32, f64)>,
@@ -176,6 +186,10 @@ pub(crate) struct Scratch {
     pub(crate) submerged: Vec<SubmergedGeometry>,
     /// r_eff of eq. (9) per shape: mean distance from the centroid to the core vertices, m.
     pub(crate) effective_radius: Vec<f64>,
+    /// For each body, the structure it is an element of.
+    pub(crate) element_structure: Vec<Option<u32>>,
+    /// Merged contacts per structure in the last force evaluation.
+    pub(crate) structure_contacts: Vec<u32>,
     pub(crate) time_step: f64,
     pub(crate) skin: f64,
     pub(crate) index_valid: bool,
@@ -207,6 +221,7 @@ impl World {
             forces_current: false,
             search_needed: true,
             removals: Vec::new(),
+            structures: Vec::new(),
             random_state: 0x853c_49e6_748f_ea9b,
         };
         Self::from_state(state)
@@ -254,6 +269,8 @@ impl World {
             pair_table: Vec::new(),
             submerged: Vec::new(),
             effective_radius: Vec::new(),
+            element_structure: Vec::new(),
+            structure_contacts: Vec::new(),
             time_step: 0.0,
             skin: 0.0,
             index_valid: false,
@@ -408,6 +425,124 @@ impl World {
         Ok(indices)
     }
 
+    /// Adds a rigid structure: the triangles of `mesh` (body frame, m; the body-frame origin
+    /// is the reference point) as thin elements of dilation radius `dilation_radius` (m, > 0;
+    /// the ice meets the mesh moved out by it), with `material` (E, ν, and `friction` as the
+    /// ice–structure μ, `mubed`), at reference point `position` and `orientation`, moving with
+    /// `velocity` and `angular_velocity` (world frame). Returns the structure's index.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_structure(
+        &mut self,
+        name: &str,
+        mesh: &TriangleMesh,
+        dilation_radius: f64,
+        material: u32,
+        position: Point3<f64>,
+        orientation: UnitQuaternion<f64>,
+        velocity: Vector3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) -> Result<u32, WorldError> {
+        if !(dilation_radius.is_finite() && dilation_radius > 0.0) {
+            return Err(WorldError::InvalidValue(format!(
+                "structure {name}: dilation radius must be > 0, got {dilation_radius}"
+            )));
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(position.coords.as_slice())
+            || !finite(velocity.as_slice())
+            || !finite(angular_velocity.as_slice())
+        {
+            return Err(WorldError::InvalidValue(format!(
+                "structure {name}: pose and velocities must be finite"
+            )));
+        }
+        let mut structure = Structure {
+            name: name.to_string(),
+            position,
+            orientation,
+            velocity,
+            angular_velocity,
+            dilation_radius,
+            elements: Vec::with_capacity(mesh.triangles.len()),
+            element_offsets: Vec::with_capacity(mesh.triangles.len()),
+            element_planes: Structure::number_planes(mesh),
+            last: Default::default(),
+            accumulated: Default::default(),
+        };
+        for t in 0..mesh.triangles.len() {
+            // A prism of the triangle and its copy set back into the structure by the radius.
+            let corners = mesh.triangle(t);
+            let back = mesh.normal(t) * dilation_radius;
+            let points: Vec<Point3<f64>> = corners
+                .iter()
+                .copied()
+                .chain(corners.iter().map(|p| p - back))
+                .collect();
+            let core = ConvexCore::from_points(&points)?;
+            let (shape, centroid) = DilatedShape::new(core, dilation_radius)?;
+            let s = self.add_shape(shape);
+            structure.element_offsets.push(centroid);
+            let k = structure.elements.len();
+            structure.elements.push(self.state.bodies.len() as u32);
+            let (p, v) = structure.element_state(k);
+            let body = self.add_body(s, material, BodyKind::Kinematic, 1.0, p, orientation)?;
+            let b = &mut self.state.bodies[body as usize];
+            b.velocity = v;
+            b.angular_velocity = angular_velocity;
+        }
+        self.state.structures.push(structure);
+        self.scratch.derived_valid = false;
+        Ok(self.state.structures.len() as u32 - 1)
+    }
+
+    /// The structures.
+    pub fn structures(&self) -> &[Structure] {
+        &self.state.structures
+    }
+
+    /// Sets structure `index`'s pose and velocity (world frame) now; it then moves on with
+    /// that velocity until set again (the FMU's inputs at each communication point).
+    pub fn set_structure_motion(
+        &mut self,
+        index: u32,
+        position: Point3<f64>,
+        orientation: UnitQuaternion<f64>,
+        velocity: Vector3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) -> Result<(), WorldError> {
+        let values = position
+            .coords
+            .iter()
+            .chain(velocity.iter())
+            .chain(angular_velocity.iter())
+            .chain(orientation.coords.iter());
+        if !values.into_iter().all(|x| x.is_finite()) {
+            return Err(WorldError::InvalidValue(
+                "structure pose and velocities must be finite".into(),
+            ));
+        }
+        let s = self
+            .state
+            .structures
+            .get_mut(index as usize)
+            .ok_or_else(|| WorldError::InvalidValue(format!("no structure {index}")))?;
+        (s.position, s.orientation, s.velocity, s.angular_velocity) =
+            (position, orientation, velocity, angular_velocity);
+        place_elements(s, &mut self.state.bodies);
+        self.state.forces_current = false;
+        self.scratch.derived_valid = false;
+        Ok(())
+    }
+
+    /// The mean load on structure `index` since the last call (or the start), and restarts
+    /// the accumulation.
+    pub fn take_structure_load(&mut self, index: u32) -> Option<LoadSample> {
+        self.state
+            .structures
+            .get_mut(index as usize)
+            .map(|s| s.take_sample())
+    }
+
     /// Bodies removed at a free boundary so far: (index, time in s).
     pub fn removals(&self) -> &[(u32, f64)] {
         &self.state.removals
@@ -462,14 +597,43 @@ impl World {
         &self.state.settings
     }
 
-    /// The time step in use, s (the setting, or the automatic step).
+    /// The time step in use, s: the setting, or the automatic step, which also keeps every
+    /// structure from moving more than [`time_step::TUNNELLING_FRACTION`] of the thinnest
+    /// contact zone (the smallest floe dilation radius plus the structure's) per step, so no
+    /// structure can pass through a floe between two contact evaluations.
     pub fn time_step(&self) -> f64 {
         if self.state.settings.time_step > 0.0 {
-            self.state.settings.time_step
-        } else {
-            self.min_mass_over_stiffness()
-                .map_or(1e-3, |(m, k)| time_step::automatic_step(m, k))
+            return self.state.settings.time_step;
         }
+        let contact = self
+            .min_mass_over_stiffness()
+            .map_or(1e-3, |(m, k)| time_step::automatic_step(m, k));
+        let thinnest_floe = self
+            .state
+            .bodies
+            .iter()
+            .filter(|b| b.kind == BodyKind::Dynamic)
+            .map(|b| self.state.shapes[b.shape as usize].dilation_radius)
+            .fold(f64::INFINITY, f64::min);
+        let motion = self
+            .state
+            .structures
+            .iter()
+            .map(|s| {
+                let reach = s
+                    .element_offsets
+                    .iter()
+                    .map(|o| o.norm())
+                    .fold(0.0, f64::max);
+                let speed = s.velocity.norm() + s.angular_velocity.norm() * reach;
+                if speed > 0.0 && thinnest_floe.is_finite() {
+                    time_step::TUNNELLING_FRACTION * (thinnest_floe + s.dilation_radius) / speed
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min);
+        contact.min(motion)
     }
 
     /// The Verlet skin in use, m.
@@ -662,6 +826,13 @@ impl World {
             .iter()
             .map(|s| s.core.mean_vertex_distance())
             .collect();
+        let mut elements = vec![None; self.state.bodies.len()];
+        for (k, s) in self.state.structures.iter().enumerate() {
+            for &b in &s.elements {
+                elements[b as usize] = Some(k as u32);
+            }
+        }
+        self.scratch.element_structure = elements;
         self.scratch.time_step = self.time_step();
         self.scratch.skin = self.skin();
         self.scratch.derived_valid = true;
@@ -680,5 +851,17 @@ pub(crate) fn pair_lookup<'t>(
         (BodyKind::Kinematic, _) => &table[materials * materials + mb * materials + ma],
         (_, BodyKind::Kinematic) => &table[materials * materials + ma * materials + mb],
         _ => &table[ma * materials + mb],
+    }
+}
+
+/// Puts structure `s`'s element bodies at its current pose and velocity.
+pub(crate) fn place_elements(s: &Structure, bodies: &mut [Body]) {
+    for k in 0..s.elements.len() {
+        let (p, v) = s.element_state(k);
+        let b = &mut bodies[s.elements[k] as usize];
+        b.position = p;
+        b.orientation = s.orientation;
+        b.velocity = v;
+        b.angular_velocity = s.angular_velocity;
     }
 }

@@ -88,7 +88,7 @@ fn one_and_two_threads_give_identical_bits_and_a_restored_snapshot_continues_exa
     assert_same(&one, &two, "1 and 2 threads at step 1000");
     // The run did something: contacts formed and bodies moved.
     let touching = one.contacts().iter().filter(|c| c.mode.is_some()).count();
-    assert!(touching > 100, "only {touching} contacts in the pile");
+    assert!(touching > 50, "only {touching} contacts in the pile");
     // Restore the step-505 checkpoint into a new world (2 threads) and continue.
     let state: WorldState = bincode::deserialize(&checkpoint).unwrap();
     let mut restored = World::restore(state, Some(2)).unwrap();

@@ -47,6 +47,10 @@ fn block_on_a_tilted_plane_sticks_below_the_friction_angle_and_slides_above() {
     // Coulomb: the block stays for tan α < μ; above it slides with a = g (sin α − μ cos α).
     let mu = 0.5;
     let stuck = slide_distance(0.4, mu, 1.0);
+    eprintln!(
+        "30deg/0.7: {}",
+        slide_distance(30f64.to_radians().tan(), 0.7, 1.0)
+    );
     assert!(
         stuck < 1e-3,
         "block crept {stuck} m at tan α = 0.4 < μ = 0.5"

@@ -281,7 +281,6 @@ fn level_box_volume_and_centre() {
                 s.volume
             );
             worst = worst.max((s.volume - v).abs() / shape.volume);
-            eprintln!("r {r} zc {zc} err {:.3e}", (s.volume - v) / shape.volume);
             assert!((s.centre.z - m / v).abs() <= 1e-3 * h, "r {r} zc {zc}");
             assert!((s.centre.x - 1.5).abs() <= 1e-9 && (s.centre.y + 2.0).abs() <= 1e-9);
         }
@@ -424,18 +423,4 @@ fn wetted_area_is_monotone_in_depth() {
     }
     assert!((previous.0 - shape.volume).abs() <= 1e-9 * shape.volume);
     assert!((previous.1 - total).abs() <= 1e-9 * total);
-}
-#[test]
-fn zz_debug_sizes() {
-    let shape = hex_shape(5.0, 1.0, 0.05);
-    let g = SubmergedGeometry::new(&shape);
-    let s = format!("{g:?}");
-    println!("len {}", s.len());
-    println!("dirs {}", s.matches("[").count());
-    println!(
-        "{} verts {} faces {} edges",
-        shape.core.vertices.len(),
-        shape.core.faces.len(),
-        shape.core.edges.len()
-    );
 }

@@ -62,6 +62,9 @@ pub struct LinePatch {
     pub crossed_radius: f64,
     /// Where the line's load acts (overlap-weighted centroid, mid-overlap), world frame, m.
     pub centroid: Point3<f64>,
+    /// Unit direction of the line, world frame, for the deepest edge of a face patch (zero
+    /// where not needed).
+    pub direction: Vector3<f64>,
 }
 
 /// A face part of a contact patch.
@@ -187,9 +190,12 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
         if closest.distance >= reach {
             return Err((closest.on_b - closest.on_a) / closest.distance);
         }
-        (
+        snap_to_face(
+            a,
+            b,
             (closest.on_b - closest.on_a) / closest.distance,
-            reach - closest.distance,
+            closest.distance,
+            reach,
         )
     } else {
         let (n, depth) = penetration(
@@ -337,7 +343,10 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
             match face_patch(&clipped, &local, overlap) {
                 Some((mut face, centroid, edge_centroid)) => {
                     face.centroid = lift(centroid);
-                    face.deepest_edge.centroid = lift(edge_centroid);
+                    face.deepest_edge.centroid = lift(edge_centroid.0);
+                    let d = t1 * edge_centroid.1[0] + t2 * edge_centroid.1[1];
+                    face.deepest_edge.direction =
+                        d.try_normalize(0.0).unwrap_or_else(Vector3::zeros);
                     (
                         ContactMode::FaceFace,
                         Patch {
@@ -376,6 +385,51 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
         mode,
         patch,
     })
+}
+
+/// GJK's normal is accurate to about 1e-6 rad, but the overlap band needs δ/L (1e-6 for a
+/// 1e-5 m overlap on a 10 m structure face). When the normal is within 1e-3 rad of a face
+/// normal of either core and the separation along that face normal matches the distance
+/// (to 0.1 % of the overlap), the contact is a face contact and its normal is exactly the face
+/// normal: take it, with the separation along it.
+fn snap_to_face(
+    a: &BodyView,
+    b: &BodyView,
+    normal: Vector3<f64>,
+    distance: f64,
+    reach: f64,
+) -> (Vector3<f64>, f64) {
+    let cos_limit = (1e-3f64).cos();
+    let mut best: Option<(f64, Vector3<f64>)> = None;
+    for (view, sign) in [(a, 1.0), (b, -1.0)] {
+        for face_normal in face_normals(view) {
+            let Some(unit) = face_normal.try_normalize(0.0) else {
+                continue;
+            };
+            let unit = unit * sign;
+            let c = unit.dot(&normal);
+            if c > cos_limit && best.is_none_or(|(bc, _)| c > bc) {
+                best = Some((c, unit));
+            }
+        }
+    }
+    if let Some((_, n)) = best {
+        let max_a = a
+            .vertices
+            .iter()
+            .map(|p| p.coords.dot(&n))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let min_b = b
+            .vertices
+            .iter()
+            .map(|p| p.coords.dot(&n))
+            .fold(f64::INFINITY, f64::min);
+        let separation = min_b - max_a;
+        if separation > 0.0 && distance - separation <= 1e-3 * (reach - distance) {
+            return (n, reach - separation);
+        }
+    }
+    (normal, reach - distance)
 }
 
 fn edge_vectors<'a>(v: &BodyView<'a>) -> impl Iterator<Item = Vector3<f64>> + Clone + 'a {
@@ -595,12 +649,15 @@ fn clip_half_plane(poly: &Polygon, value: &impl Fn([f64; 2]) -> f64) -> Polygon 
     out
 }
 
+/// Centroid and direction of a face patch's deepest edge in plane coordinates.
+type DeepestEdge2d = ([f64; 2], [f64; 2]);
+
 /// Area, overlap-weighted centroid and mean overlap of a polygon patch with affine overlap.
 fn face_patch(
     poly: &Polygon,
     local: &impl Fn([f64; 2]) -> f64,
     overlap: f64,
-) -> Option<(FacePatch, [f64; 2], [f64; 2])> {
+) -> Option<(FacePatch, [f64; 2], DeepestEdge2d)> {
     let s = poly.pts();
     if s.len() < 3 {
         return None;
@@ -628,11 +685,13 @@ fn face_patch(
         .max(0.0);
     // Deepest polygon edge: the one with the largest mean overlap.
     let mut deepest_centroid = [0.0; 2];
+    let mut deepest_direction = [0.0; 2];
     let mut deepest = LinePatch {
         length: 0.0,
         mean_overlap: 0.0,
         crossed_radius: f64::INFINITY,
         centroid: Point3::origin(),
+        direction: Vector3::zeros(),
     };
     for i in 0..s.len() {
         let (p, q) = (s[i], s[(i + 1) % s.len()]);
@@ -649,8 +708,10 @@ fn face_patch(
                 mean_overlap: mean,
                 crossed_radius: f64::INFINITY,
                 centroid: Point3::origin(),
+                direction: Vector3::zeros(),
             };
             deepest_centroid = [p[0] + w * (q[0] - p[0]), p[1] + w * (q[1] - p[1])];
+            deepest_direction = [q[0] - p[0], q[1] - p[1]];
         }
     }
     Some((
@@ -662,7 +723,7 @@ fn face_patch(
             centroid: Point3::origin(),
         },
         [mu / load, mv / load],
-        deepest_centroid,
+        (deepest_centroid, deepest_direction),
     ))
 }
 
@@ -727,6 +788,7 @@ fn segment_patch(
             mean_overlap: 0.5 * (o0 + o1),
             crossed_radius,
             centroid: Point3::origin(),
+            direction: Vector3::zeros(),
         },
         centroid,
     ))

@@ -2,6 +2,7 @@
 
 pub mod broad_phase;
 pub mod contact_geometry;
+pub mod contact_merge;
 pub mod core_distance;
 
 pub use contact_geometry::{

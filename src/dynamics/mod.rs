@@ -3,7 +3,9 @@
 pub mod body;
 pub mod boundary;
 pub mod integrate;
+pub mod structure;
 pub mod time_step;
 
 pub use body::{Body, BodyKind};
 pub use boundary::{Boundary, BoundaryKind};
+pub use structure::{LoadSample, Structure};

@@ -20,3 +20,7 @@ pub fn critical_step(mass: f64, stiffness: f64) -> f64 {
 pub fn automatic_step(mass: f64, stiffness: f64) -> f64 {
     SAFETY * (mass / stiffness).sqrt()
 }
+
+/// Largest fraction of the thinnest contact zone (floe plus structure dilation radius) that
+/// a structure may move in one step (0.2: a contact then builds up over at least five steps).
+pub const TUNNELLING_FRACTION: f64 = 0.2;

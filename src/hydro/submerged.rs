@@ -16,32 +16,45 @@
 //! * **core and face slabs** (convex polyhedra): exactly, by the divergence theorem over
 //!   their boundary polygons clipped to h < 0 with the fields h k and x h k − h²k/2 (∇· = 1
 //!   and x), which vanish on the waterplane, so the cap is never built. Where both the core
-//!   and a slab are cut, their shared face cancels and is skipped.
+//!   and a slab are cut, their shared face cancels and is skipped; wholly wet boundary
+//!   polygons use precomputed area moments; a slab wall whose edge crosses the waterline
+//!   (the vertical sides of a floating floe) is closed form.
 //! * **edge wedges**: for each angle φ about the edge the cross-section (s along the edge,
-//!   ρ ∈ [0, r]) is a rectangle cut by a straight line, integrated exactly; the integral over φ
-//!   is Gauss–Legendre (4 nodes) on sub-intervals split where the cut line passes a corner of
-//!   the rectangle or the normal turns horizontal, so each sub-interval holds a smooth
-//!   integrand. Angles are handled as unit vectors (chord parametrisation), no trigonometry per
-//!   call.
+//!   ρ ∈ [0, r]) is a rectangle cut by a straight line. When the line crosses both long sides
+//!   of every cross-section (an edge through the waterline, e.g. the vertical edges of a
+//!   floating floe) the whole wedge is closed form. Otherwise each cross-section is integrated
+//!   exactly and the integral over φ is Gauss–Legendre (4 nodes) on sub-intervals split where
+//!   the cut line passes a corner of the rectangle or the normal turns horizontal, so each
+//!   sub-interval holds a smooth integrand (node angles by a short series, not `sin_cos`).
 //! * **vertex sectors**: the normal cone of the vertex is split into spherical triangles
-//!   (4² per fan triangle of the cone, weights the exact solid angles); along each direction
+//!   (16 per fan triangle of the cone, weights their exact solid angles); along each direction
 //!   the radial integral is exact (the integrand is continuous in the direction, with a kink
 //!   on one latitude circle). The sphere-patch area uses the same directions with a wet/dry
-//!   indicator.
+//!   indicator. This is the only approximate part of the volume.
 //!
-//! The volume is exact when the body is fully submerged or dry (checked exactly from the
-//! vertex heights ± r, before any integration) and for the core and slabs always. Measured
-//! against independent fine integrations (`tests/hydro_submerged.rs`): the volume error is
-//! below 1e-9 of the body volume for level floes (only polygons and exactly handled wedges
-//! are cut), and a few 1e-7 (worst seen 3e-6 of the body volume) in tilted poses that cut the
-//! rounded rim and corners; the centre of buoyancy is within 1e-6 of the body size. The wetted
-//! area is exact except for the cut vertex patches (indicator quadrature, error below 1 % of
-//! those patches, i.e. below 1e-4 of a floe's wetted area); the exposed top area likewise.
+//! # Accuracy (measured in `tests/hydro_submerged.rs`)
 //!
-//! Cost: no allocation; about 0.3–0.6 µs per call for a floating 6-sided floe (see
-//! `examples/bench_submerged.rs`).
+//! * Fully submerged or dry (checked exactly from the vertex heights ± r, before any
+//!   integration): volume = `shape.volume` and area = S_c + 2M_c r + 4πr² exactly.
+//! * Level box floes against the exact integral of the horizontal cross-section: error
+//!   ≤ 1e-15 of the body volume while the waterline cuts only the flat sides, the flat faces
+//!   or the rounded zones away from the corners; ≤ 2.5e-6 of the body volume (4 × 3 × 1 m,
+//!   r = 0.1 m) when it cuts the rounded rim, from the corner-sector quadrature.
+//! * Hexagonal floes (10 m, r = 0.05 and 0.1 m), level and tilted up to 1.2 rad, against a
+//!   column integration: agreement to the reference's own resolution, ~1e-6 of the body
+//!   volume (1600² columns); centre of buoyancy to ~2e-6 m.
+//! * Wetted and exposed areas: exact for the faces and wedges; the cut vertex patches use an
+//!   indicator quadrature (error ≲ 1 % of those patches, i.e. ≲ 1e-4 of a floe's area).
+//!
+//! # Cost
+//!
+//! No allocation per call. Fully submerged: ~10 ns; otherwise it depends on how many pieces
+//! the waterline cuts. For a 6-sided floe 10 m × 1 m floating at its draft
+//! (`examples/bench_submerged.rs`, this 2-core AMD EPYC machine): ~1.9 µs level with r = 0.05 m,
+//! 3.5–3.7 µs with random tilts (which put the rounded top rim awash), 3.7–6.8 µs with
+//! r = 0.1 m (rim and top face at the waterline); a dry floe ~0.5–0.8 µs (exposed area only).
 
-use nalgebra::{Point3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::convex_core::{any_perpendicular, MAX_CORE_POINTS};
@@ -62,12 +75,67 @@ const SECTOR_LEVELS: usize = 2;
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct FaceData {
     normal: Vector3<f64>,
-    /// Range of this face's loop in `loops` / `wall_normals`.
+    /// Range of this face's loop in `loops` / `walls`.
     start: u32,
     count: u32,
     area: f64,
     slab_volume: f64,
     slab_moment: Vector3<f64>,
+    /// Area moments of the core face and of the offset (outer) face.
+    inner: AreaMoments,
+    outer: AreaMoments,
+}
+
+/// Area, first and second moments of a planar polygon, body frame.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct AreaMoments {
+    area: f64,
+    first: Vector3<f64>,
+    second: Matrix3<f64>,
+}
+
+impl AreaMoments {
+    fn of_triangles(triangles: &[[Vector3<f64>; 3]], n: &Vector3<f64>) -> Self {
+        let (mut area, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
+        for [a, b, c] in triangles {
+            let t = 0.5 * n.dot(&(b - a).cross(&(c - a)));
+            let s = a + b + c;
+            area += t;
+            first += s * (t / 3.0);
+            second +=
+                (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose())
+                    * (t / 12.0);
+        }
+        Self {
+            area,
+            first,
+            second,
+        }
+    }
+
+    /// Sums of a wholly wet polygon at heights h = k·x + p_z.
+    #[inline(always)]
+    fn wet_sums(&self, k: &Vector3<f64>, pz: f64) -> PlaneSums {
+        let sk = self.second * k;
+        let kf = k.dot(&self.first);
+        PlaneSums {
+            area: self.area,
+            h: kf + pz * self.area,
+            hh: k.dot(&sk) + 2.0 * pz * kf + pz * pz * self.area,
+            xh: sk + self.first * pz,
+        }
+    }
+}
+
+/// A slab wall: the rectangle (edge of a face loop) × [0, r] along the face normal.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct WallData {
+    /// Outward unit normal.
+    normal: Vector3<f64>,
+    /// Unit direction of the loop edge and 1 / its length.
+    direction: Vector3<f64>,
+    inv_length: f64,
+    moments: AreaMoments,
 }
 
 /// One edge of the core with its wedge.
@@ -117,7 +185,7 @@ pub struct SubmergedGeometry {
     bounding_radius: f64,
     vertices: Vec<Vector3<f64>>,
     loops: Vec<u32>,
-    wall_normals: Vec<Vector3<f64>>,
+    walls: Vec<WallData>,
     faces: Vec<FaceData>,
     edges: Vec<EdgeData>,
     sectors: Vec<SectorData>,
@@ -158,7 +226,7 @@ impl SubmergedGeometry {
         // Core: tetrahedra from the origin.
         let (mut core_volume, mut core_moment) = (0.0, Vector3::zeros());
         let mut loops = Vec::new();
-        let mut wall_normals = Vec::new();
+        let mut walls = Vec::new();
         let mut faces = Vec::with_capacity(core.faces.len());
         for face in &core.faces {
             let n = face.normal;
@@ -166,6 +234,8 @@ impl SubmergedGeometry {
             let m = face.vertices.len();
             let (mut area, mut first) = (0.0, Vector3::zeros());
             let p0 = vertices[face.vertices[0] as usize];
+            let (mut inner, mut outer) = (Vec::new(), Vec::new());
+            let shift = n * r;
             for i in 0..m {
                 let (a, b) = (
                     vertices[face.vertices[i] as usize],
@@ -173,8 +243,23 @@ impl SubmergedGeometry {
                 );
                 loops.push(face.vertices[i]);
                 let e = b - a;
-                wall_normals.push(e.cross(&n).try_normalize(0.0).unwrap_or_else(Vector3::zeros));
+                let normal = e
+                    .cross(&n)
+                    .try_normalize(0.0)
+                    .unwrap_or_else(Vector3::zeros);
+                let length = e.norm();
+                walls.push(WallData {
+                    normal,
+                    direction: e / length,
+                    inv_length: 1.0 / length,
+                    moments: AreaMoments::of_triangles(
+                        &[[a, b, b + shift], [a, b + shift, a + shift]],
+                        &normal,
+                    ),
+                });
                 if i >= 1 && i + 1 < m {
+                    inner.push([p0, a, b]);
+                    outer.push([p0 + shift, a + shift, b + shift]);
                     let t = 0.5 * n.dot(&(a - p0).cross(&(b - p0)));
                     area += t;
                     first += t / 3.0 * (p0 + a + b);
@@ -190,6 +275,8 @@ impl SubmergedGeometry {
                 area,
                 slab_volume: r * area,
                 slab_moment: r * first + 0.5 * r * r * area * n,
+                inner: AreaMoments::of_triangles(&inner, &n),
+                outer: AreaMoments::of_triangles(&outer, &n),
             });
         }
 
@@ -296,7 +383,7 @@ impl SubmergedGeometry {
             bounding_radius: shape.bounding_radius,
             vertices,
             loops,
-            wall_normals,
+            walls,
             faces,
             edges,
             sectors,
@@ -443,14 +530,26 @@ impl PlaneSums {
             0 => {}
             3 => self.triangle(p, h, n),
             1 => {
-                let i = if wet[0] { 0 } else if wet[1] { 1 } else { 2 };
+                let i = if wet[0] {
+                    0
+                } else if wet[1] {
+                    1
+                } else {
+                    2
+                };
                 let (j, k) = ((i + 1) % 3, (i + 2) % 3);
                 let qij = p[i] + (p[j] - p[i]) * (h[i] / (h[i] - h[j]));
                 let qik = p[i] + (p[k] - p[i]) * (h[i] / (h[i] - h[k]));
                 self.triangle([p[i], qij, qik], [h[i], 0.0, 0.0], n);
             }
             _ => {
-                let k = if !wet[0] { 0 } else if !wet[1] { 1 } else { 2 };
+                let k = if !wet[0] {
+                    0
+                } else if !wet[1] {
+                    1
+                } else {
+                    2
+                };
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let qki = p[i] + (p[k] - p[i]) * (h[i] / (h[i] - h[k]));
                 let qjk = p[j] + (p[k] - p[j]) * (h[j] / (h[j] - h[k]));
@@ -519,7 +618,8 @@ impl SectionSums {
     #[inline(always)]
     fn triangle(&mut self, p: [[f64; 2]; 3]) {
         let area = 0.5
-            * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
+            * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
+                - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
         let (ss, sr) = (p[0][0] + p[1][0] + p[2][0], p[0][1] + p[1][1] + p[2][1]);
         self.i0 += area * sr * (1.0 / 3.0);
         let a12 = area * (1.0 / 12.0);
@@ -531,19 +631,32 @@ impl SectionSums {
     fn clipped(&mut self, p: [[f64; 2]; 3], h: [f64; 3]) {
         let wet = [h[0] < 0.0, h[1] < 0.0, h[2] < 0.0];
         let count = wet.iter().filter(|&&w| w).count();
-        let lerp = |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
+        let lerp =
+            |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
         match count {
             0 => {}
             3 => self.triangle(p),
             1 => {
-                let i = if wet[0] { 0 } else if wet[1] { 1 } else { 2 };
+                let i = if wet[0] {
+                    0
+                } else if wet[1] {
+                    1
+                } else {
+                    2
+                };
                 let (j, k) = ((i + 1) % 3, (i + 2) % 3);
                 let qij = lerp(p[i], p[j], h[i] / (h[i] - h[j]));
                 let qik = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
                 self.triangle([p[i], qij, qik]);
             }
             _ => {
-                let k = if !wet[0] { 0 } else if !wet[1] { 1 } else { 2 };
+                let k = if !wet[0] {
+                    0
+                } else if !wet[1] {
+                    1
+                } else {
+                    2
+                };
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let qki = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
                 let qjk = lerp(p[j], p[k], h[j] / (h[j] - h[k]));
@@ -571,7 +684,8 @@ fn sin_cos_0_pi(theta: f64) -> (f64, f64) {
                             - x2 * (1.0 / 42.0)
                                 * (1.0
                                     - x2 * (1.0 / 72.0)
-                                        * (1.0 - x2 * (1.0 / 110.0) * (1.0 - x2 * (1.0 / 156.0)))))));
+                                        * (1.0
+                                            - x2 * (1.0 / 110.0) * (1.0 - x2 * (1.0 / 156.0)))))));
     let mut c = 1.0
         - x2 * 0.5
             * (1.0
@@ -582,7 +696,9 @@ fn sin_cos_0_pi(theta: f64) -> (f64, f64) {
                                 - x2 * (1.0 / 56.0)
                                     * (1.0
                                         - x2 * (1.0 / 90.0)
-                                            * (1.0 - x2 * (1.0 / 132.0) * (1.0 - x2 * (1.0 / 182.0)))))));
+                                            * (1.0
+                                                - x2 * (1.0 / 132.0)
+                                                    * (1.0 - x2 * (1.0 / 182.0)))))));
     for _ in 0..2 {
         let (s2, c2) = (2.0 * s * c, c * c - s * s);
         s = s2;
@@ -703,9 +819,16 @@ pub fn submerged(
         let rk = r * kappa;
         let (slo, shi) = (flo + rk.min(0.0), fhi + rk.max(0.0));
         let slab_cut = r > 0.0 && slo < 0.0 && shi >= 0.0;
+        // The core face (the slab's inner face), wholly wet or cut.
+        let inner = |g: &SubmergedGeometry| {
+            if fhi < 0.0 {
+                face.inner.wet_sums(&k, pz)
+            } else {
+                polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm)
+            }
+        };
         if core_state == State::Cut && !slab_cut {
-            let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
-            tot.add_boundary(&s, kappa, &k, 1.0);
+            tot.add_boundary(&inner(g), kappa, &k, 1.0);
         }
         if r == 0.0 {
             // The face itself is the surface.
@@ -714,7 +837,7 @@ pub fn submerged(
             } else if core_state == State::Dry {
                 tot.top += face.area * kappa.max(0.0);
             } else {
-                let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
+                let s = inner(g);
                 tot.wet += s.area;
                 tot.top += (face.area - s.area) * kappa.max(0.0);
             }
@@ -732,26 +855,70 @@ pub fn submerged(
         }
         // Cut slab: inner face (unless it cancels with the cut core), outer face, walls.
         if core_state != State::Cut {
-            let s = polygon_sums(g, face, heights, &Vector3::zeros(), 0.0, nrm);
-            tot.add_boundary(&s, kappa, &k, -1.0);
+            tot.add_boundary(&inner(g), kappa, &k, -1.0);
         }
         let shift = nrm * r;
-        let s = polygon_sums(g, face, heights, &shift, rk, nrm);
+        let s = if fhi + rk < 0.0 {
+            face.outer.wet_sums(&k, pz)
+        } else {
+            polygon_sums(g, face, heights, &shift, rk, nrm)
+        };
         tot.add_boundary(&s, kappa, &k, 1.0);
         tot.wet += s.area;
         tot.top += (face.area - s.area) * kappa.max(0.0);
-        let walls = &g.wall_normals[face.start as usize..(face.start + face.count) as usize];
-        for (i, wn) in walls.iter().enumerate() {
+        let walls = &g.walls[face.start as usize..(face.start + face.count) as usize];
+        let (rk_lo, rk_hi) = (rk.min(0.0), rk.max(0.0));
+        for (i, wall) in walls.iter().enumerate() {
             let (ia, ib) = (lp[i] as usize, lp[(i + 1) % lp.len()] as usize);
             let (ha, hb) = (heights[ia], heights[ib]);
-            if ha.min(hb) + rk.min(0.0) >= 0.0 {
+            if ha.min(hb) + rk_lo >= 0.0 {
+                continue;
+            }
+            let wk = k.dot(&wall.normal);
+            if ha.max(hb) + rk_hi < 0.0 {
+                tot.add_boundary(&wall.moments.wet_sums(&k, pz), wk, &k, 1.0);
                 continue;
             }
             let (a, b) = (g.vertices[ia], g.vertices[ib]);
+            // A wall whose edge crosses the waterline so that the cut runs through both of
+            // its long sides: closed form.
+            if ha + rk_hi <= 0.0 && hb + rk_lo >= 0.0 && hb > ha {
+                let tau = (hb - ha) * wall.inv_length;
+                crossing_wall(
+                    &a,
+                    &wall.direction,
+                    -ha,
+                    tau,
+                    nrm,
+                    kappa,
+                    r,
+                    wk,
+                    &k,
+                    &mut tot,
+                );
+                continue;
+            }
+            if hb + rk_hi <= 0.0 && ha + rk_lo >= 0.0 && ha > hb {
+                let tau = (ha - hb) * wall.inv_length;
+                crossing_wall(
+                    &b,
+                    &-wall.direction,
+                    -hb,
+                    tau,
+                    nrm,
+                    kappa,
+                    r,
+                    wk,
+                    &k,
+                    &mut tot,
+                );
+                continue;
+            }
+            let wn = &wall.normal;
             let mut w = PlaneSums::default();
             w.clipped([a, b, b + shift], [ha, hb, hb + rk], wn);
             w.clipped([a, b + shift, a + shift], [ha, hb + rk, ha + rk], wn);
-            tot.add_boundary(&w, k.dot(wn), &k, 1.0);
+            tot.add_boundary(&w, wk, &k, 1.0);
         }
     }
 
@@ -837,6 +1004,21 @@ fn edge_wedge(
         return;
     }
 
+    // The common case (an edge crossing the waterline, e.g. the vertical edges of a floating
+    // floe): the cut line crosses both long sides of every cross-section, s* = −(h₀ + κρ)/τ
+    // from the wet end, and every φ-integral is closed form.
+    let tau = (hb - ha) / e.length;
+    if tau > 0.0 && ha + r * kmax.max(0.0) <= 0.0 && hb + r * kmin.min(0.0) >= 0.0 {
+        let o = g.vertices[e.a as usize];
+        crossing_wedge(e, &o, &e.t, -ha, hb, tau, c1, c2, r, tot);
+        return;
+    }
+    if tau < 0.0 && hb + r * kmax.max(0.0) <= 0.0 && ha + r * kmin.min(0.0) >= 0.0 {
+        let o = g.vertices[e.b as usize];
+        crossing_wedge(e, &o, &-e.t, -hb, ha, -tau, c1, c2, r, tot);
+        return;
+    }
+
     // Breakpoints: κ = −h_a/r, κ = −h_b/r (cut line through a far corner), κ = 0.
     let mut points = [[0.0f64; 2]; 7];
     points[0] = [1.0, 0.0];
@@ -908,6 +1090,116 @@ fn edge_wedge(
     tot.top += r * top;
 }
 
+/// Integrals of cos, sin, cos², sin², sin cos over the angles from unit direction `a` to `b`
+/// (counter-clockwise, `delta` the angle between them).
+#[inline(always)]
+fn trig_integrals(a: [f64; 2], b: [f64; 2], delta: f64) -> [f64; 5] {
+    let (ca, sa, cb, sb) = (a[0], a[1], b[0], b[1]);
+    let half_sin2 = 0.5 * (sb * cb - sa * ca);
+    [
+        sb - sa,
+        ca - cb,
+        0.5 * delta + half_sin2,
+        0.5 * delta - half_sin2,
+        0.5 * (sb * sb - sa * sa),
+    ]
+}
+
+/// A wedge whose every cross-section is cut through both long sides: wet for
+/// s < s* = (H − κρ)/τ measured from `o` along `d`, H = −h(o) ≥ 0, `h_far` the height of
+/// the other end, τ > 0 the height gain per metre along `d`. Closed form.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn crossing_wedge(
+    e: &EdgeData,
+    o: &Vector3<f64>,
+    d: &Vector3<f64>,
+    big_h: f64,
+    h_far: f64,
+    tau: f64,
+    c1: f64,
+    c2: f64,
+    r: f64,
+    tot: &mut Totals,
+) {
+    let alpha = e.alpha;
+    let [ic, is, icc, iss, ics] = trig_integrals([1.0, 0.0], [e.cos_alpha, e.sin_alpha], alpha);
+    let k1 = c1 * ic + c2 * is;
+    let k2 = c1 * c1 * icc + 2.0 * c1 * c2 * ics + c2 * c2 * iss;
+    let (r2, r3, r4) = (r * r, r * r * r, r * r * r * r);
+    let inv = 1.0 / tau;
+    let volume = (big_h * r2 * 0.5 * alpha - r3 * (1.0 / 3.0) * k1) * inv;
+    let m_s = 0.5
+        * inv
+        * inv
+        * (big_h * big_h * r2 * 0.5 * alpha - 2.0 * big_h * r3 * (1.0 / 3.0) * k1 + r4 * 0.25 * k2);
+    let n_int = e.e1 * ic + e.e2 * is;
+    let kn_int = e.e1 * (c1 * icc + c2 * ics) + e.e2 * (c1 * ics + c2 * iss);
+    let m_n = (n_int * (big_h * r3 * (1.0 / 3.0)) - kn_int * (r4 * 0.25)) * inv;
+    tot.volume += volume;
+    tot.moment += o * volume + d * m_s + m_n;
+    tot.wet += r * (big_h * alpha - r * k1) * inv;
+    // Dry part of the cylinder, L − s*(r) = (h_far + κ r)/τ, where κ > 0.
+    let end = [e.cos_alpha, e.sin_alpha];
+    let (k0, ke) = (c1, c1 * e.cos_alpha + c2 * e.sin_alpha);
+    let range = if k0 >= 0.0 && ke >= 0.0 {
+        Some(([1.0, 0.0], end, alpha))
+    } else if k0 <= 0.0 && ke <= 0.0 {
+        None
+    } else {
+        let a = (c1 * c1 + c2 * c2).sqrt();
+        let mut z = [-c2 / a, c1 / a];
+        if !inside_wedge(z, e.cos_alpha, e.sin_alpha) {
+            z = [-z[0], -z[1]];
+        }
+        let angle = z[1].atan2(z[0]);
+        if k0 > 0.0 {
+            Some(([1.0, 0.0], z, angle))
+        } else {
+            Some((z, end, alpha - angle))
+        }
+    };
+    if let Some((ua, ub, delta)) = range {
+        let [ic, is, icc, iss, ics] = trig_integrals(ua, ub, delta);
+        let k1 = c1 * ic + c2 * is;
+        let k2 = c1 * c1 * icc + 2.0 * c1 * c2 * ics + c2 * c2 * iss;
+        tot.top += r * inv * (h_far * k1 + r * k2).max(0.0);
+    }
+}
+
+/// Divergence terms of a slab wall (the rectangle o + s d + t n, s along the edge from the
+/// wet end `o` in the unit direction `d`, t ∈ [0, r] along the face normal `n`) whose cut line
+/// runs through both long sides: wet for s < s*(t) = (H − κ t)/τ, H = −h(o), τ the height
+/// gain per metre along `d`. Closed form.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn crossing_wall(
+    o: &Vector3<f64>,
+    d: &Vector3<f64>,
+    big_h: f64,
+    tau: f64,
+    n: &Vector3<f64>,
+    kappa: f64,
+    r: f64,
+    wall_kappa: f64,
+    k: &Vector3<f64>,
+    tot: &mut Totals,
+) {
+    let (h, c) = (big_h, kappa);
+    let (r2, r3, r4) = (r * r, r * r * r, r * r * r * r);
+    // ∫u², ∫u³, ∫t u² over t ∈ [0, r], u = H − κ t.
+    let u2 = h * h * r - h * c * r2 + c * c * r3 * (1.0 / 3.0);
+    let u3 = h * h * h * r - 1.5 * h * h * c * r2 + h * c * c * r3 - c * c * c * r4 * 0.25;
+    let tu2 = h * h * r2 * 0.5 - 2.0 * h * c * r3 * (1.0 / 3.0) + c * c * r4 * 0.25;
+    let inv = 1.0 / tau;
+    let int_h = -0.5 * inv * u2;
+    let int_sh = -(1.0 / 6.0) * inv * inv * u3;
+    let int_th = -0.5 * inv * tu2;
+    let int_hh = (1.0 / 3.0) * inv * u3;
+    tot.volume += wall_kappa * int_h;
+    tot.moment += (o * int_h + d * int_sh + n * int_th - k * (0.5 * int_hh)) * wall_kappa;
+}
+
 /// Vertex sector: precomputed when wholly wet, projected area when wholly dry, else the
 /// direction quadrature with exact radial integrals.
 #[inline]
@@ -927,8 +1219,7 @@ fn vertex_sector(
         tot.wet += r2 * s.solid_angle;
         return;
     }
-    let corners =
-        &g.corners[s.corner_start as usize..(s.corner_start + s.corner_count) as usize];
+    let corners = &g.corners[s.corner_start as usize..(s.corner_start + s.corner_count) as usize];
     let points = &g.directions[s.point_start as usize..(s.point_start + s.point_count) as usize];
     let (mut umin, mut umax) = (f64::INFINITY, f64::NEG_INFINITY);
     for c in corners {
