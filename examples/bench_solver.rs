@@ -440,9 +440,15 @@ struct Layer {
 
 /// Floes on a hexagonal grid (across flats 2 m, gaps `gap` m between neighbours, negative
 /// for overlap) on a kinematic floor; `jitter` adds 1 mm position and 2 mm vertex jitter.
-fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool) -> Layer {
+fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool, sea: Sea) -> Layer {
     let settings = WorldSettings {
         threads,
+        gravity: if sea == Sea::Space {
+            Vector3::zeros()
+        } else {
+            Vector3::new(0.0, 0.0, -9.81)
+        },
+        water: (sea == Sea::Water).then(dilateddem::hydro::Water::default),
         ..WorldSettings::default()
     };
     let mut world = World::new(settings).unwrap();
@@ -453,7 +459,8 @@ fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool) -> L
     let rows = floes.div_ceil(cols);
     let width = cols as f64 * 2.0 * a + a;
     let height = rows as f64 * 1.5 * a * 2.0 / 3f64.sqrt() + a;
-    // Floor first: body 0, top at z = 0.
+    // Floor first: body 0, top at z = 0 (far below the floes when they float).
+    let floor_depth = if sea == Sea::Floor { 0.0 } else { 50.0 };
     let floor_size = Vector3::new(width + 6.0, height + 6.0, 1.0);
     let (floor, _) = DilatedShape::new(box_core(floor_size, RADIUS).unwrap(), RADIUS).unwrap();
     let fs = world.add_shape(floor);
@@ -463,7 +470,7 @@ fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool) -> L
             ice,
             BodyKind::Kinematic,
             DENSITY,
-            Point3::new(0.5 * width - a, 0.5 * height - a, -0.5),
+            Point3::new(0.5 * width - a, 0.5 * height - a, -0.5 - floor_depth),
             UnitQuaternion::identity(),
         )
         .unwrap();
@@ -481,7 +488,11 @@ fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool) -> L
         let planform = hex_planform(&mut rng, a - inset, chamfers, vert_jitter);
         let (floe, centroid) = make_floe(&planform);
         let s = world.add_shape(floe.shape);
-        let z = 0.5 * THICKNESS; // bottom just touching the floor top (zero overlap)
+        // Bottom just touching the floor top (zero overlap), or floating near its draft.
+        let z = match sea {
+            Sea::Water => 0.5 * THICKNESS - DENSITY / 1025.0 * THICKNESS,
+            _ => 0.5 * THICKNESS,
+        };
         world
             .add_body(
                 s,
@@ -499,6 +510,17 @@ fn build_layer(floes: usize, threads: usize, gap: (f64, f64), jitter: bool) -> L
         floes,
         min_gap_design,
     }
+}
+
+/// What holds the layer up.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Sea {
+    /// A kinematic floor under gravity (no water).
+    Floor,
+    /// Water (buoyancy, drag, added mass); the floor is far below.
+    Water,
+    /// Neither gravity nor water: integration and search only, the baseline for the hydro cost.
+    Space,
 }
 
 struct RunStats {
@@ -676,9 +698,14 @@ fn health(world: &World, label: &str) {
 }
 
 fn bench_floe_steps(quick: bool, variant: &str) {
+    let sea = match variant {
+        "floating" => Sea::Water,
+        "space" => Sea::Space,
+        _ => Sea::Floor,
+    };
     let (gap, jitter, settle, steps) = match variant {
         // Gaps of 1–2 cm: only the floor contacts are active.
-        "gapped" => (
+        "gapped" | "floating" | "space" => (
             (0.01, 0.02),
             true,
             if quick { 100 } else { 200 },
@@ -693,7 +720,7 @@ fn bench_floe_steps(quick: bool, variant: &str) {
             if quick { 100 } else { 300 },
         ),
     };
-    println!("== floe steps, {variant} layer on a kinematic floor ==");
+    println!("== floe steps, {variant} layer ==");
     let floes = 1000;
     let mut finals = Vec::new();
     for threads in [1, 2] {
@@ -702,7 +729,7 @@ fn bench_floe_steps(quick: bool, variant: &str) {
             mut world,
             floes,
             min_gap_design,
-        } = build_layer(floes, threads, gap, jitter);
+        } = build_layer(floes, threads, gap, jitter, sea);
         let build = t_build.elapsed().as_secs_f64();
         let p = format!("{variant}_t{threads}");
         if threads == 1 {
@@ -793,6 +820,9 @@ fn main() {
     if !narrow_only {
         bench_floe_steps(quick, "gapped");
         bench_floe_steps(quick, "touching");
+        // Hydrodynamics per floe-step: floating (water) against the same layer in space.
+        bench_floe_steps(quick, "floating");
+        bench_floe_steps(quick, "space");
     }
     println!("total_wall: {:.2} s", t.elapsed().as_secs_f64());
 }

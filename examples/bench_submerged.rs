@@ -1,10 +1,17 @@
 //! Micro-benchmark of `hydro::submerged`: `cargo run --release --example bench_submerged`.
 //!
-//! A hexagonal floe (circumradius 5 m, thickness 1 m, dilation radius 0.05 or 0.1 m) floating
-//! near its draft (centroid between −0.45 and −0.35 m, so freeboard 0.05–0.15 m: the
-//! waterline runs near the rounded top rim) with random tilts about x and y (none, up to
-//! ±0.01 and ±0.05 rad; any heading). Prints ns per call (best of 20 passes over 4096
-//! precomputed poses) and, for comparison, the same for a fully submerged and a dry floe.
+//! * Square floes 1.2 m × 1.2 m (thickness h, dilation radius r; ice 920 kg/m³, water
+//!   1025 kg/m³) floating at their equilibrium draft, level and with small random tilts about
+//!   x and y (up to ±0.01 rad, any heading) and a slow heave (±5 mm about the equilibrium):
+//!   h = 0.3 m, r = 0.04 m (freeboard 0.031 m < r: the waterline cuts the rounded top rim),
+//!   h = 0.5 m, r = 0.05 m (freeboard 0.051 m: rim dry) and h = 1 m, r = 0.05 m.
+//! * A hexagonal floe (circumradius 5 m, thickness 1 m, r = 0.05 or 0.1 m) near its draft
+//!   (centroid between −0.45 and −0.35 m: freeboard 0.05–0.15 m, the waterline near the
+//!   rounded top rim) with random tilts (none, ±0.01 and ±0.05 rad; any heading).
+//!
+//! Prints ns per call (best of 20 passes over 4096 precomputed poses) and, for comparison,
+//! the same for the fully submerged and the dry body. `ONLY=<substring>` runs the cases
+//! whose label contains it, looping (for `perf record`).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -28,12 +35,11 @@ impl Rng {
     }
 }
 
-fn time_per_call(
-    geometry: &SubmergedGeometry,
-    poses: &[(Point3<f64>, UnitQuaternion<f64>)],
-) -> f64 {
+type Pose = (Point3<f64>, UnitQuaternion<f64>);
+
+fn time_per_call(geometry: &SubmergedGeometry, poses: &[Pose], passes: usize) -> f64 {
     let mut best = f64::INFINITY;
-    for _ in 0..20 {
+    for _ in 0..passes {
         let start = Instant::now();
         let mut sum = 0.0;
         for (p, q) in poses {
@@ -46,7 +52,102 @@ fn time_per_call(
     best
 }
 
+/// Centroid height at which the level body floats (ice 920, water 1025), by bisection.
+fn equilibrium(geometry: &SubmergedGeometry, half_height: f64) -> f64 {
+    let target = geometry.volume() * 920.0 / 1025.0;
+    let (mut lo, mut hi) = (-half_height, half_height);
+    for _ in 0..100 {
+        let z = 0.5 * (lo + hi);
+        let v = submerged(
+            geometry,
+            &Point3::new(0.0, 0.0, z),
+            &UnitQuaternion::identity(),
+        )
+        .volume;
+        if v > target {
+            lo = z;
+        } else {
+            hi = z;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Random poses: centroid height in `z`, tilts about x and y up to ±`tilt`, any heading.
+fn poses(z: (f64, f64), tilt: f64) -> Vec<Pose> {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    (0..4096)
+        .map(|_| {
+            (
+                Point3::new(
+                    rng.range(-50.0, 50.0),
+                    rng.range(-50.0, 50.0),
+                    rng.range(z.0, z.1),
+                ),
+                UnitQuaternion::from_euler_angles(
+                    rng.range(-tilt, tilt),
+                    rng.range(-tilt, tilt),
+                    rng.range(-3.2, 3.2),
+                ),
+            )
+        })
+        .collect()
+}
+
+fn run(label: &str, geometry: &SubmergedGeometry, floating: &[Pose], only: &Option<String>) {
+    if let Some(o) = only {
+        if label.contains(o.as_str()) {
+            for _ in 0..200 {
+                time_per_call(geometry, floating, 1);
+            }
+        }
+        return;
+    }
+    let moved = |z: f64| -> Vec<Pose> {
+        floating
+            .iter()
+            .map(|(p, q)| (Point3::new(p.x, p.y, z), *q))
+            .collect()
+    };
+    println!(
+        "{label}: floating {:.0} ns/call, submerged {:.1} ns/call, dry {:.0} ns/call",
+        time_per_call(geometry, floating, 20),
+        time_per_call(geometry, &moved(-20.0), 20),
+        time_per_call(geometry, &moved(20.0), 20)
+    );
+}
+
 fn main() {
+    let only = std::env::var("ONLY").ok();
+    let square = [[-0.6, -0.6], [0.6, -0.6], [0.6, 0.6], [-0.6, 0.6]];
+    for (h, r) in [(0.3, 0.04), (0.5, 0.05), (1.0, 0.05)] {
+        let core = floe_prism_core(&square, h, r).unwrap();
+        let (shape, _) = DilatedShape::new(core, r).unwrap();
+        let geometry = SubmergedGeometry::new(&shape);
+        let z0 = equilibrium(&geometry, 0.5 * h);
+        if only.is_none() {
+            println!(
+                "square floe 1.2 m, h = {h} m, r = {r} m: equilibrium centroid {z0:.4} m, \
+                 freeboard {:.4} m",
+                0.5 * h + z0
+            );
+        }
+        let level = poses((z0, z0), 0.0);
+        let tilted = poses((z0 - 0.005, z0 + 0.005), 0.01);
+        run(
+            &format!("square h {h} r {r} level at rest"),
+            &geometry,
+            &level,
+            &only,
+        );
+        run(
+            &format!("square h {h} r {r} tilt 0.01 heave 5 mm"),
+            &geometry,
+            &tilted,
+            &only,
+        );
+    }
+
     let planform: Vec<[f64; 2]> = (0..6)
         .map(|i| {
             let a = i as f64 * std::f64::consts::PI / 3.0;
@@ -58,43 +159,13 @@ fn main() {
         let (shape, _) = DilatedShape::new(core, r).unwrap();
         let geometry = SubmergedGeometry::new(&shape);
         for tilt in [0.0, 0.01, 0.05] {
-            let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
-            let floating: Vec<_> = (0..4096)
-                .map(|_| {
-                    (
-                        Point3::new(
-                            rng.range(-50.0, 50.0),
-                            rng.range(-50.0, 50.0),
-                            rng.range(-0.45, -0.35),
-                        ),
-                        UnitQuaternion::from_euler_angles(
-                            rng.range(-tilt, tilt),
-                            rng.range(-tilt, tilt),
-                            rng.range(-3.2, 3.2),
-                        ),
-                    )
-                })
-                .collect();
-            let deep: Vec<_> = floating
-                .iter()
-                .map(|(p, q)| (Point3::new(p.x, p.y, -20.0), *q))
-                .collect();
-            let dry: Vec<_> = floating
-                .iter()
-                .map(|(p, q)| (Point3::new(p.x, p.y, 20.0), *q))
-                .collect();
-            if std::env::var("ONLY_DRY").is_ok() {
-                for _ in 0..50 {
-                    time_per_call(&geometry, &dry);
-                }
-                return;
-            }
-            println!(
-            "hexagonal floe 10 m x 1 m, r = {r} m, tilts up to {tilt} rad: floating {:.0} ns/call, submerged {:.1} ns/call, dry {:.0} ns/call",
-            time_per_call(&geometry, &floating),
-            time_per_call(&geometry, &deep),
-            time_per_call(&geometry, &dry)
-        );
+            let floating = poses((-0.45, -0.35), tilt);
+            run(
+                &format!("hexagonal floe 10 m x 1 m, r = {r} m, tilts up to {tilt} rad"),
+                &geometry,
+                &floating,
+                &only,
+            );
         }
     }
 }

@@ -31,7 +31,6 @@ use crate::dynamics::integrate::{drift, kick};
 use crate::dynamics::structure::InstantLoad;
 use crate::dynamics::Body;
 use crate::dynamics::{BodyKind, BoundaryKind};
-use crate::geometry::convex_core::MAX_CORE_POINTS;
 use crate::hydro::hydro_load;
 use crate::hydro::submerged::submerged;
 use crate::world::{pair_lookup, place_elements, Contact, World};
@@ -355,15 +354,14 @@ impl World {
                 _ => Vector3::zeros(),
             };
             let b_centre = bb.position + shift;
-            let mut shifted = [Point3::origin(); MAX_CORE_POINTS];
+            // Only a contact across a periodic seam needs B's vertices moved (rare: a small
+            // allocation there keeps the common path free of any copy).
+            let shifted: Vec<Point3<f64>>;
             let b_vertices: &[Point3<f64>] = if c.image == [0, 0] {
                 &vertices[c.b as usize]
             } else {
-                let src = &vertices[c.b as usize];
-                for (d, v) in shifted.iter_mut().zip(src) {
-                    *d = v + shift;
-                }
-                &shifted[..src.len()]
+                shifted = vertices[c.b as usize].iter().map(|v| v + shift).collect();
+                &shifted
             };
             let apart = (b_centre - ba.position).norm_squared()
                 >= (sa.bounding_radius + sb.bounding_radius).powi(2);

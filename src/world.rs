@@ -391,8 +391,8 @@ impl World {
 
     /// Adds the four walls of the boundary region (for rigid or elastic walls: pass a stiff
     /// material, or the ice's) as kinematic boxes 1 m thick with dilation radius 0.05 m,
-    /// from the sea bed (or 10 m below the water line without water) up to `top` (m), and,
-    /// with water, the sea bed at z = −depth. Returns their indices.
+    /// from the sea bed (or 10 m below the water line without water) up to `top` (m).
+    /// Returns their indices. See also [`World::add_sea_bed`].
     pub fn add_walls(&mut self, material: u32, top: f64) -> Result<Vec<u32>, WorldError> {
         let boundary = self
             .state
@@ -409,7 +409,7 @@ impl World {
         let (thickness, radius) = (1.0, 0.05);
         let mut indices = Vec::new();
         for (centre, size) in
-            crate::dynamics::boundary::wall_boxes(boundary.region, bottom, top, thickness, depth)
+            crate::dynamics::boundary::wall_boxes(boundary.region, bottom, top, thickness, None)
         {
             let (shape, _) = DilatedShape::new(box_core(size, radius)?, radius)?;
             let s = self.add_shape(shape);
@@ -423,6 +423,42 @@ impl World {
             )?);
         }
         Ok(indices)
+    }
+
+    /// Adds the sea bed: a kinematic box 1 m thick under the boundary region (plus 1 m all
+    /// round) with its top at z = −depth, so the water depth bounds the domain below.
+    pub fn add_sea_bed(&mut self, material: u32) -> Result<u32, WorldError> {
+        let boundary = self.state.settings.boundary.ok_or_else(|| {
+            WorldError::InvalidValue("the sea bed needs a boundary region".into())
+        })?;
+        let depth = self
+            .state
+            .settings
+            .water
+            .as_ref()
+            .map(|w| w.depth)
+            .ok_or_else(|| {
+                WorldError::InvalidValue("the sea bed needs water (its depth)".into())
+            })?;
+        let (thickness, radius) = (1.0, 0.05);
+        let boxes = crate::dynamics::boundary::wall_boxes(
+            boundary.region,
+            -depth,
+            0.0,
+            thickness,
+            Some(depth),
+        );
+        let (centre, size) = boxes[boxes.len() - 1];
+        let (shape, _) = DilatedShape::new(box_core(size, radius)?, radius)?;
+        let s = self.add_shape(shape);
+        self.add_body(
+            s,
+            material,
+            BodyKind::Kinematic,
+            1.0,
+            centre,
+            UnitQuaternion::identity(),
+        )
     }
 
     /// Adds a rigid structure: the triangles of `mesh` (body frame, m; the body-frame origin

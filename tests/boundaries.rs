@@ -183,3 +183,47 @@ fn rigid_and_elastic_walls_keep_floes_in() {
         );
     }
 }
+
+#[test]
+fn the_sea_bed_bounds_the_domain_below() {
+    let settings = WorldSettings {
+        threads: 1,
+        water: Some(dilateddem::hydro::Water {
+            depth: 3.0,
+            ..Default::default()
+        }),
+        boundary: Some(Boundary {
+            kind: BoundaryKind::Free,
+            region: REGION,
+        }),
+        ..WorldSettings::default()
+    };
+    let mut w = World::new(settings).unwrap();
+    let m = w.add_material(Material::sea_ice()).unwrap();
+    w.add_sea_bed(m).unwrap();
+    // A block denser than water sinks and comes to rest on the bed at z = −3 m.
+    let (shape, _) = dilateddem::geometry::DilatedShape::new(
+        dilateddem::geometry::box_core(Vector3::new(1.0, 1.0, 0.5), 0.05).unwrap(),
+        0.05,
+    )
+    .unwrap();
+    let s = w.add_shape(shape);
+    let block = w
+        .add_body(
+            s,
+            m,
+            BodyKind::Dynamic,
+            2500.0,
+            nalgebra::Point3::new(0.0, 0.0, -1.0),
+            UnitQuaternion::identity(),
+        )
+        .unwrap();
+    while w.time() < 8.0 {
+        w.step().unwrap();
+    }
+    let z = w.bodies()[block as usize].position.z;
+    assert!(
+        (z - (-3.0 + 0.25)).abs() < 0.01,
+        "block rests at z = {z}, the bed is at −3 m"
+    );
+}

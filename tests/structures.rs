@@ -303,3 +303,61 @@ fn a_floe_across_a_triangle_seam_on_a_30_degree_face_stays_with_high_friction() 
     let stuck = ramp_slide(0.7, 0.0);
     assert!(stuck < 1e-3, "crept {stuck} m with μ = 0.7 > tan 30°");
 }
+
+#[test]
+fn a_fast_structure_never_tunnels_through_a_floe() {
+    // The wall (surface at x = −0.02 m in its frame, facing −x) is turned to face +x and
+    // driven at 20 m/s into a floe resting 2 m ahead; the automatic step limits its motion per
+    // step (time_step::TUNNELLING_FRACTION), so the floe is always pushed, never passed.
+    let settings = WorldSettings {
+        gravity: Vector3::zeros(),
+        threads: 1,
+        ..WorldSettings::default()
+    };
+    let mut w = World::new(settings).unwrap();
+    let ice = w.add_material(Material::sea_ice()).unwrap();
+    let st = w.add_material(steel(0.15)).unwrap();
+    let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+    let speed = 20.0;
+    let s = w
+        .add_structure(
+            "wall",
+            &wall(1),
+            WALL_RADIUS,
+            st,
+            Point3::origin(),
+            q,
+            Vector3::new(speed, 0.0, 0.0),
+            Vector3::zeros(),
+        )
+        .unwrap();
+    let floe = add_box(
+        &mut w,
+        ice,
+        BodyKind::Dynamic,
+        [1.0, 1.0, 0.3],
+        0.05,
+        [2.5, 0.0, 0.0],
+        UnitQuaternion::identity(),
+    );
+    let dt = w.time_step();
+    assert!(
+        speed * dt <= 0.2 * (0.05 + WALL_RADIUS) * (1.0 + 1e-12),
+        "step {dt} s lets the wall move {} m",
+        speed * dt
+    );
+    while w.time() < 0.5 {
+        w.step().unwrap();
+        let wall_x = w.structures()[s as usize].position.x + WALL_RADIUS;
+        let floe_back = w.bodies()[floe as usize].position.x - 0.5;
+        assert!(
+            floe_back > wall_x - 0.05,
+            "the wall passed into the floe: wall face {wall_x}, floe back {floe_back}"
+        );
+    }
+    assert!(
+        w.bodies()[floe as usize].velocity.x > speed,
+        "the floe was not pushed ahead: {:?}",
+        w.bodies()[floe as usize].velocity
+    );
+}

@@ -28,7 +28,7 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::core_distance::{closest_points, penetration};
-use crate::geometry::convex_core::{any_perpendicular, MAX_CORE_POINTS};
+use crate::geometry::convex_core::any_perpendicular;
 use crate::geometry::ConvexCore;
 
 /// The contact modes of physics §4 (named body A's feature first).
@@ -469,29 +469,49 @@ fn band_feature(
         depths: [0.0; MAX_FEATURE],
         indices: [0; MAX_FEATURE],
     };
-    // In index order; the deepest first, so it is always kept. A full sort only when the band
-    // holds more vertices than a feature keeps (never for floe cores).
-    let mut order: [(f64, u32); MAX_CORE_POINTS] = [(0.0, 0); MAX_CORE_POINTS];
-    let mut n = 0;
-    for (i, p) in vertices.iter().enumerate().take(MAX_CORE_POINTS) {
-        let depth = sign * (support - p.coords.dot(normal));
+    // The band's vertices in index order, the deepest moved to the front so it is always
+    // kept. Only a band larger than a feature holds (never for floe cores) needs the sort by
+    // depth, and a buffer for it.
+    let depth_of = |p: &Point3<f64>| sign * (support - p.coords.dot(normal));
+    let mut deepest = (f64::INFINITY, 0usize);
+    let mut overflow = false;
+    for (i, p) in vertices.iter().enumerate() {
+        let depth = depth_of(p);
         if depth <= overlap * (1.0 + 1e-12) {
-            order[n] = (depth.max(0.0), i as u32);
-            n += 1;
+            if f.count == MAX_FEATURE {
+                overflow = true;
+                break;
+            }
+            f.points[f.count] = [p.coords.dot(t1), p.coords.dot(t2)];
+            f.depths[f.count] = depth.max(0.0);
+            f.indices[f.count] = i as u32;
+            if depth < deepest.0 {
+                deepest = (depth, f.count);
+            }
+            f.count += 1;
         }
     }
-    let order = &mut order[..n];
-    if n > MAX_FEATURE {
+    if overflow {
+        let mut order: Vec<(f64, u32)> = vertices
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (depth_of(p), i as u32))
+            .filter(|&(d, _)| d <= overlap * (1.0 + 1e-12))
+            .collect();
         order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    } else if let Some(deepest) = (0..n).min_by(|&x, &y| order[x].0.total_cmp(&order[y].0)) {
-        order.swap(0, deepest);
-    }
-    for &(depth, i) in order.iter().take(MAX_FEATURE) {
-        let p = vertices[i as usize].coords;
-        f.points[f.count] = [p.dot(t1), p.dot(t2)];
-        f.depths[f.count] = depth;
-        f.indices[f.count] = i;
-        f.count += 1;
+        f.count = 0;
+        for &(depth, i) in order.iter().take(MAX_FEATURE) {
+            let p = vertices[i as usize].coords;
+            f.points[f.count] = [p.dot(t1), p.dot(t2)];
+            f.depths[f.count] = depth.max(0.0);
+            f.indices[f.count] = i;
+            f.count += 1;
+        }
+    } else if f.count > 1 {
+        let k = deepest.1;
+        f.points.swap(0, k);
+        f.depths.swap(0, k);
+        f.indices.swap(0, k);
     }
     if f.count == 0 {
         // Rounding: keep the deepest vertex.

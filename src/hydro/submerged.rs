@@ -958,7 +958,7 @@ enum State {
 
 /// Edge wedge: precomputed when wholly wet, projected area when wholly dry, else the
 /// φ-quadrature of exactly integrated cross-sections.
-#[inline]
+#[inline(never)]
 fn edge_wedge(
     g: &SubmergedGeometry,
     e: &EdgeData,
@@ -1109,7 +1109,7 @@ fn trig_integrals(a: [f64; 2], b: [f64; 2], delta: f64) -> [f64; 5] {
 /// s < s* = (H − κρ)/τ measured from `o` along `d`, H = −h(o) ≥ 0, `h_far` the height of
 /// the other end, τ > 0 the height gain per metre along `d`. Closed form.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(never)]
 fn crossing_wedge(
     e: &EdgeData,
     o: &Vector3<f64>,
@@ -1202,7 +1202,7 @@ fn crossing_wall(
 
 /// Vertex sector: precomputed when wholly wet, projected area when wholly dry, else the
 /// direction quadrature with exact radial integrals.
-#[inline]
+#[inline(never)]
 fn vertex_sector(
     g: &SubmergedGeometry,
     s: &SectorData,
@@ -1277,7 +1277,7 @@ fn vertex_sector(
 }
 
 /// Whether the whole sector is above water, using the exact least k·u over the cone.
-#[inline]
+#[inline(never)]
 fn sector_range_dry(
     g: &SubmergedGeometry,
     s: &SectorData,
@@ -1294,7 +1294,7 @@ fn sector_range_dry(
 }
 
 /// Whether the whole sector is below water, using the exact greatest k·u over the cone.
-#[inline]
+#[inline(never)]
 fn sector_range_wet(
     g: &SubmergedGeometry,
     s: &SectorData,
