@@ -6,8 +6,11 @@
 pub mod collision;
 pub mod contact;
 pub mod dynamics;
+pub mod field;
 pub mod geometry;
 pub mod hydro;
+pub mod output;
+pub mod scenario;
 pub mod step;
 pub mod world;
 

@@ -1,0 +1,1 @@
+//! Results folder: loads.csv, summary.json, floes.csv, VTK frames. SKELETON.
