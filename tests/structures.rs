@@ -223,10 +223,11 @@ fn moment_is_about_the_reference_point_in_both_frames_and_turns_with_the_structu
     assert!((loads[1].moment - q * loads[0].moment).norm() <= 1e-6 * loads[0].moment.norm());
 }
 
-/// Slide distance in 1 s of a 1 m cube on a 30° ramp (a 10 m square of 2 triangles) of the
-/// given friction, the cube centred at (u, u) in the ramp's plane coordinates: u = −2 puts it
-/// inside one triangle, u = 0 across the diagonal seam.
-fn ramp_slide(friction: f64, u: f64) -> f64 {
+/// Slide distance in 1 s of a 1 m cube on a 30° ramp (a 10 m square of n × n × 2 triangles)
+/// of the given friction, the cube centred at (u, u) in the ramp's plane coordinates: with
+/// n = 1, u = −2 puts it inside one triangle and u = 0 across the diagonal seam; with n = 4,
+/// u = 0 puts it on a grid vertex where six triangles meet.
+fn ramp_slide(friction: f64, u: f64, n: usize) -> f64 {
     let settings = WorldSettings {
         gravity: Vector3::new(0.0, 0.0, -9.81),
         threads: 1,
@@ -253,7 +254,7 @@ fn ramp_slide(friction: f64, u: f64) -> f64 {
         UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2 - angle);
     w.add_structure(
         "ramp",
-        &wall(1),
+        &wall(n),
         WALL_RADIUS,
         st,
         Point3::origin(),
@@ -286,9 +287,9 @@ fn ramp_slide(friction: f64, u: f64) -> f64 {
 
 #[test]
 fn a_floe_on_a_30_degree_face_stays_with_high_friction_and_slides_with_low() {
-    let stuck = ramp_slide(0.7, -2.0);
+    let stuck = ramp_slide(0.7, -2.0, 1);
     assert!(stuck < 1e-3, "crept {stuck} m with μ = 0.7 > tan 30°");
-    let slid = ramp_slide(0.3, -2.0);
+    let slid = ramp_slide(0.3, -2.0, 1);
     let angle = 30f64.to_radians();
     let expected = 0.5 * 9.81 * (angle.sin() - 0.3 * angle.cos());
     assert!(
@@ -298,10 +299,24 @@ fn a_floe_on_a_30_degree_face_stays_with_high_friction_and_slides_with_low() {
 }
 
 #[test]
-#[ignore = "known issue: a floe resting across a triangle seam rocks between face and edge contact and creeps (see the closing note of issue 4)"]
-fn a_floe_across_a_triangle_seam_on_a_30_degree_face_stays_with_high_friction() {
-    let stuck = ramp_slide(0.7, 0.0);
-    assert!(stuck < 1e-3, "crept {stuck} m with μ = 0.7 > tan 30°");
+
+fn a_floe_across_triangle_seams_on_a_30_degree_face_stays_with_high_friction() {
+    // Across seams the contacts of the triangles merge into one (contact_merge): the same
+    // sticking as on one triangle.
+    for n in [1, 4] {
+        let stuck = ramp_slide(0.7, 0.0, n);
+        assert!(
+            stuck < 1e-3,
+            "{n}×{n} grid: crept {stuck} m with μ = 0.7 > tan 30°"
+        );
+    }
+    let angle = 30f64.to_radians();
+    let expected = 0.5 * 9.81 * (angle.sin() - 0.3 * angle.cos());
+    let slid = ramp_slide(0.3, 0.0, 4);
+    assert!(
+        (slid - expected).abs() <= 0.05 * expected,
+        "slid {slid} m across seams, Coulomb {expected} m"
+    );
 }
 
 #[test]

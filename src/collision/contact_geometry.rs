@@ -399,6 +399,8 @@ fn snap_to_face(
     distance: f64,
     reach: f64,
 ) -> (Vector3<f64>, f64) {
+    // Among the face normals near GJK's, the one with the largest separation is the best
+    // lower bound of the distance (a tilted face of the other body separates less).
     let cos_limit = (1e-3f64).cos();
     let mut best: Option<(f64, Vector3<f64>)> = None;
     for (view, sign) in [(a, 1.0), (b, -1.0)] {
@@ -406,30 +408,34 @@ fn snap_to_face(
             let Some(unit) = face_normal.try_normalize(0.0) else {
                 continue;
             };
-            let unit = unit * sign;
-            let c = unit.dot(&normal);
-            if c > cos_limit && best.is_none_or(|(bc, _)| c > bc) {
-                best = Some((c, unit));
+            let n = unit * sign;
+            if n.dot(&normal) <= cos_limit {
+                continue;
+            }
+            let max_a = a
+                .vertices
+                .iter()
+                .map(|p| p.coords.dot(&n))
+                .fold(f64::NEG_INFINITY, f64::max);
+            let min_b = b
+                .vertices
+                .iter()
+                .map(|p| p.coords.dot(&n))
+                .fold(f64::INFINITY, f64::min);
+            let separation = min_b - max_a;
+            if best.is_none_or(|(s, _)| separation > s) {
+                best = Some((separation, n));
             }
         }
     }
-    if let Some((_, n)) = best {
-        let max_a = a
-            .vertices
-            .iter()
-            .map(|p| p.coords.dot(&n))
-            .fold(f64::NEG_INFINITY, f64::max);
-        let min_b = b
-            .vertices
-            .iter()
-            .map(|p| p.coords.dot(&n))
-            .fold(f64::INFINITY, f64::min);
-        let separation = min_b - max_a;
-        if separation > 0.0 && distance - separation <= 1e-3 * (reach - distance) {
-            return (n, reach - separation);
+    match best {
+        Some((separation, n))
+            if separation > 0.0 && distance - separation <= 1e-3 * (reach - distance) =>
+        {
+            (n, reach - separation)
         }
+        _ => (normal, reach - distance),
     }
-    (normal, reach - distance)
 }
 
 fn edge_vectors<'a>(v: &BodyView<'a>) -> impl Iterator<Item = Vector3<f64>> + Clone + 'a {
