@@ -117,7 +117,58 @@ fn run(label: &str, geometry: &SubmergedGeometry, floating: &[Pose], only: &Opti
     );
 }
 
+/// `DUMP=1`: prints the results for random poses of several shapes around their waterline
+/// (to compare two builds).
+fn dump() {
+    let square = [[-0.6, -0.6], [0.6, -0.6], [0.6, 0.6], [-0.6, 0.6]];
+    let hexagon: Vec<[f64; 2]> = (0..6)
+        .map(|i| {
+            let a = 0.3 + i as f64 * std::f64::consts::PI / 3.0;
+            [5.0 * a.cos(), 5.0 * a.sin()]
+        })
+        .collect();
+    let cases: [(&[[f64; 2]], f64, f64); 5] = [
+        (&square, 0.3, 0.04),
+        (&square, 0.5, 0.05),
+        (&square, 1.0, 0.05),
+        (&hexagon, 1.0, 0.1),
+        (&square, 1.0, 0.3),
+    ];
+    for (planform, h, r) in cases {
+        let core = floe_prism_core(planform, h, r).unwrap();
+        let (shape, _) = DilatedShape::new(core, r).unwrap();
+        let geometry = SubmergedGeometry::new(&shape);
+        let z0 = equilibrium(&geometry, 0.5 * h);
+        for (tilt, dz) in [
+            (0.0, 0.0),
+            (0.0, 0.5 * h),
+            (0.01, 0.01),
+            (0.1, 0.5 * h),
+            (3.2, h),
+        ] {
+            for (p, q) in poses((z0 - dz, z0 + dz), tilt).iter().take(500) {
+                let s = submerged(&geometry, p, q);
+                println!(
+                    "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
+                    h,
+                    s.volume,
+                    s.centre.x,
+                    s.centre.y,
+                    s.centre.z,
+                    s.wetted_area,
+                    s.exposed_top_area,
+                    geometry.volume()
+                );
+            }
+        }
+    }
+}
+
 fn main() {
+    if std::env::var("DUMP").is_ok() {
+        dump();
+        return;
+    }
     let only = std::env::var("ONLY").ok();
     let square = [[-0.6, -0.6], [0.6, -0.6], [0.6, 0.6], [-0.6, 0.6]];
     for (h, r) in [(0.3, 0.04), (0.5, 0.05), (1.0, 0.05)] {

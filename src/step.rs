@@ -22,7 +22,9 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use crate::collision::broad_phase::skin_exceeded;
-use crate::collision::contact_geometry::{contact_or_separation, separated_along};
+use crate::collision::contact_geometry::{
+    contact_along, contact_or_separation, separated_along, separation_along,
+};
 use crate::collision::contact_merge::{merge, same_plane};
 use crate::collision::{BodyView, ContactGeometry};
 use crate::contact::PairParameters;
@@ -425,7 +427,10 @@ impl World {
             return;
         }
         let s = &mut self.state;
-        let elements = &self.scratch.element_structure;
+        let (elements, world_vertices) = (
+            &self.scratch.element_structure,
+            &self.scratch.world_vertices,
+        );
         // (body, structure, contact) of every touching element contact, grouped.
         let mut touching: Vec<(u32, u32, u32)> = Vec::new();
         for (k, c) in s.contacts.iter().enumerate() {
@@ -455,39 +460,83 @@ impl World {
                 end += 1;
             }
             let tolerance = tolerance_of(s, body, structure);
-            let oriented =
-                |contacts: &[Contact], k: u32| oriented_geometry(&contacts[k as usize], body);
+            // Each element contact oriented from the structure to the body, and, when it
+            // touches the element's face side (normal within 10° of the plane's), evaluated
+            // against that plane's exact normal, so that every piece of one plane sees the
+            // same normal and its face patch (not a rim or corner reading of it).
+            let st = &s.structures[structure as usize];
+            let floe_view = {
+                let b = &s.bodies[body as usize];
+                let shape = &s.shapes[b.shape as usize];
+                BodyView {
+                    core: &shape.core,
+                    vertices: &world_vertices[body as usize],
+                    radius: shape.dilation_radius,
+                    centre: b.position,
+                }
+            };
+            let pieces: Vec<(u32, Option<ContactGeometry>)> = touching[start..end]
+                .iter()
+                .map(|&(_, _, k)| {
+                    let c = &s.contacts[k as usize];
+                    let element = if c.a == body { c.b } else { c.a };
+                    let index = st
+                        .elements
+                        .binary_search(&element)
+                        .expect("element of the structure");
+                    let plane = st.element_planes[index];
+                    let g = oriented_geometry(c, body);
+                    let plane_normal = st.orientation * st.plane_normals[plane as usize];
+                    if g.normal.dot(&plane_normal) < 10f64.to_radians().cos() {
+                        return (plane, Some(g));
+                    }
+                    let e = &s.bodies[element as usize];
+                    let shape = &s.shapes[e.shape as usize];
+                    let element_view = BodyView {
+                        core: &shape.core,
+                        vertices: &world_vertices[element as usize],
+                        radius: shape.dilation_radius,
+                        centre: e.position,
+                    };
+                    let overlap = element_view.radius + floe_view.radius
+                        - separation_along(&element_view, &floe_view, &plane_normal);
+                    (
+                        plane,
+                        (overlap > 0.0).then(|| {
+                            contact_along(&element_view, &floe_view, plane_normal, overlap, None)
+                        }),
+                    )
+                })
+                .collect();
             let mut assigned = vec![false; end - start];
             for lead in 0..(end - start) {
                 if assigned[lead] {
                     continue;
                 }
-                let lead_geometry = oriented(&s.contacts, touching[start + lead].2);
-                let mut members = vec![lead_geometry];
-                let mut slots = vec![touching[start + lead].2];
                 assigned[lead] = true;
-                let plane_of = |k: u32| {
-                    let c = &s.contacts[k as usize];
-                    let element = if c.a == body { c.b } else { c.a };
-                    let st = &s.structures[structure as usize];
-                    let index = st
-                        .elements
-                        .binary_search(&element)
-                        .expect("element of the structure");
-                    st.element_planes[index]
-                };
-                let mut planes = vec![plane_of(touching[start + lead].2)];
+                let mut slots = vec![touching[start + lead].2];
+                let mut planes = vec![pieces[lead].0];
+                let mut members: Vec<ContactGeometry> = pieces[lead].1.into_iter().collect();
                 for other in (lead + 1)..(end - start) {
-                    let g = oriented(&s.contacts, touching[start + other].2);
-                    let plane = plane_of(touching[start + other].2);
-                    if !assigned[other]
-                        && (planes.contains(&plane) || same_plane(&lead_geometry, &g, tolerance))
-                    {
+                    let (plane, g) = pieces[other];
+                    let joins = planes.contains(&plane)
+                        || match (members.first(), g) {
+                            (Some(l), Some(g)) => same_plane(l, &g, tolerance),
+                            _ => false,
+                        };
+                    if !assigned[other] && joins {
                         planes.push(plane);
                         assigned[other] = true;
-                        members.push(g);
+                        members.extend(g);
                         slots.push(touching[start + other].2);
                     }
+                }
+                if members.is_empty() {
+                    for &slot in &slots {
+                        let c = &mut s.contacts[slot as usize];
+                        (c.force, c.mode, c.overlap) = (Vector3::zeros(), None, 0.0);
+                    }
+                    continue;
                 }
                 let merged = merge(&members);
                 // Evaluate as (A = the lead's element, B = the body).

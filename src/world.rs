@@ -492,6 +492,7 @@ impl World {
                 "structure {name}: pose and velocities must be finite"
             )));
         }
+        let (element_planes, plane_normals) = Structure::number_planes(mesh);
         let mut structure = Structure {
             name: name.to_string(),
             position,
@@ -501,7 +502,8 @@ impl World {
             dilation_radius,
             elements: Vec::with_capacity(mesh.triangles.len()),
             element_offsets: Vec::with_capacity(mesh.triangles.len()),
-            element_planes: Structure::number_planes(mesh),
+            element_planes,
+            plane_normals,
             last: Default::default(),
             accumulated: Default::default(),
         };

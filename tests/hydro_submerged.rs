@@ -424,3 +424,35 @@ fn wetted_area_is_monotone_in_depth() {
     assert!((previous.0 - shape.volume).abs() <= 1e-9 * shape.volume);
     assert!((previous.1 - total).abs() <= 1e-9 * total);
 }
+
+/// Level square floes 1.2 m × 1.2 m (the sizes of the benchmark, and a large radius
+/// r = 0.3 m), immersions through the whole height in 1 mm steps (so the waterline cuts the
+/// rounded rims at many heights): volume against the exact `level_box_reference` to 5e-5 of
+/// the body volume (we see ≤ 2.7e-5, all from the vertex-sector quadrature: the wedges are
+/// closed form), centre of buoyancy z to 5e-5 of the thickness. The large radius is only
+/// reported: there the 16-direction sector quadrature errs by ~3e-3 of the body volume.
+#[test]
+fn level_square_floes_against_exact_cross_sections() {
+    for (h, r) in [(0.3, 0.04), (0.5, 0.05), (1.0, 0.05), (1.0, 0.3)] {
+        let shape = box_shape(1.2, 1.2, h, r);
+        let geometry = SubmergedGeometry::new(&shape);
+        let (mut worst, mut worst_z): (f64, f64) = (0.0, 0.0);
+        let steps = (h / 0.001).round() as usize;
+        for i in 1..steps {
+            let zc = -0.5 * h + i as f64 * h / steps as f64;
+            let s = submerged(
+                &geometry,
+                &Point3::new(0.3, 0.2, zc),
+                &UnitQuaternion::identity(),
+            );
+            let (v, m) = level_box_reference(1.2, 1.2, h, r, zc);
+            worst = worst.max((s.volume - v).abs() / shape.volume);
+            worst_z = worst_z.max((s.centre.z - m / v).abs() / h);
+        }
+        println!("h {h} r {r}: worst volume error {worst:.2e} of the body volume, centre z {worst_z:.2e} h");
+        if r < 0.1 {
+            assert!(worst <= 5e-5, "h {h} r {r}: {worst:e}");
+            assert!(worst_z <= 5e-5, "h {h} r {r}: {worst_z:e}");
+        }
+    }
+}

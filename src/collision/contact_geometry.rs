@@ -209,6 +209,36 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
         );
         (n, reach + depth.max(0.0))
     };
+    let closest_on_a = (closest.distance > 0.0).then_some(closest.on_a);
+    Ok(contact_along(a, b, normal, overlap, closest_on_a))
+}
+
+/// Separation of the two cores along the unit `normal` (from A to B): the gap between their
+/// support planes, m (negative when they overlap along it).
+pub fn separation_along(a: &BodyView, b: &BodyView, normal: &Vector3<f64>) -> f64 {
+    let max_a = a
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(normal))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let min_b = b
+        .vertices
+        .iter()
+        .map(|p| p.coords.dot(normal))
+        .fold(f64::INFINITY, f64::min);
+    min_b - max_a
+}
+
+/// The contact of A and B with a given unit `normal` (from A to B) and `overlap` (m): the
+/// features, mode and patch (steps 2–4 of the module's method). `closest_on_a` is the
+/// closest point on A's core when known (the point-law contact point lies on it).
+pub fn contact_along(
+    a: &BodyView,
+    b: &BodyView,
+    normal: Vector3<f64>,
+    overlap: f64,
+    closest_on_a: Option<Point3<f64>>,
+) -> ContactGeometry {
     let t1 = any_perpendicular(&normal);
     let t2 = normal.cross(&t1);
     let support_a = a
@@ -230,11 +260,10 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
     let lift = |p: [f64; 2]| Point3::from(t1 * p[0] + t2 * p[1] + normal * mid_depth);
     let point_default = {
         // The middle of the overlap zone on the line of closest approach.
-        let on_a = if closest.distance > 0.0 {
-            closest.on_a.coords
-        } else {
-            a.vertices[feature_a.indices[0] as usize].coords
-        };
+        // (Without it, B's deepest vertex: the plane of a structure meets a floe there.)
+        let on_a = closest_on_a.map_or(b.vertices[feature_b.indices[0] as usize].coords, |p| {
+            p.coords
+        });
         [on_a.dot(&t1), on_a.dot(&t2)]
     };
     let (ra, rb) = (a.radius, b.radius);
@@ -378,13 +407,13 @@ pub fn contact_or_separation(a: &BodyView, b: &BodyView) -> Result<ContactGeomet
             line.centroid = lift(point2d);
         }
     }
-    Ok(ContactGeometry {
+    ContactGeometry {
         normal,
         point: lift(point2d),
         overlap,
         mode,
         patch,
-    })
+    }
 }
 
 /// GJK's normal is accurate to about 1e-6 rad, but the overlap band needs δ/L (1e-6 for a

@@ -91,6 +91,8 @@ pub struct Structure {
     pub element_offsets: Vec<Vector3<f64>>,
     /// Each element's plane: elements on one plane (coplanar triangles) share the number.
     pub element_planes: Vec<u32>,
+    /// Outward unit normal of each plane, body frame.
+    pub plane_normals: Vec<Vector3<f64>>,
     /// Load of the last step.
     pub last: InstantLoad,
     /// Load accumulated since the last sample was taken.
@@ -100,11 +102,14 @@ pub struct Structure {
 impl Structure {
     /// Numbers the planes of a mesh's triangles: coplanar triangles (normals within 1e-6 rad
     /// and offsets within 1e-9 of the mesh size) share one number, in order of first use.
-    pub fn number_planes(mesh: &crate::geometry::triangle_mesh::TriangleMesh) -> Vec<u32> {
+    /// Returns each triangle's plane number and each plane's outward unit normal.
+    pub fn number_planes(
+        mesh: &crate::geometry::triangle_mesh::TriangleMesh,
+    ) -> (Vec<u32>, Vec<Vector3<f64>>) {
         let (lo, hi) = mesh.bounding_box();
         let tolerance = 1e-9 * (hi - lo).norm().max(1e-12);
         let mut planes: Vec<(Vector3<f64>, f64)> = Vec::new();
-        (0..mesh.triangles.len())
+        let ids = (0..mesh.triangles.len())
             .map(|t| {
                 let n = mesh.normal(t);
                 let offset = n.dot(&mesh.triangle(t)[0].coords);
@@ -116,7 +121,8 @@ impl Structure {
                     planes.len() - 1
                 }) as u32
             })
-            .collect()
+            .collect();
+        (ids, planes.into_iter().map(|(n, _)| n).collect())
     }
 
     /// Moves the reference point and orientation on by `dt` with the current rates (exact for

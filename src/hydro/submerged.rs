@@ -19,13 +19,19 @@
 //!   and a slab are cut, their shared face cancels and is skipped; wholly wet boundary
 //!   polygons use precomputed area moments; a slab wall whose edge crosses the waterline
 //!   (the vertical sides of a floating floe) is closed form.
-//! * **edge wedges**: for each angle φ about the edge the cross-section (s along the edge,
-//!   ρ ∈ [0, r]) is a rectangle cut by a straight line. When the line crosses both long sides
-//!   of every cross-section (an edge through the waterline, e.g. the vertical edges of a
-//!   floating floe) the whole wedge is closed form. Otherwise each cross-section is integrated
-//!   exactly and the integral over φ is Gauss–Legendre (4 nodes) on sub-intervals split where
-//!   the cut line passes a corner of the rectangle or the normal turns horizontal, so each
-//!   sub-interval holds a smooth integrand (node angles by a short series, not `sin_cos`).
+//! * **edge wedges**: the cross-section perpendicular to the edge is a circular sector (radius
+//!   r, angle α) cut by a straight line whose height varies linearly along the edge. When the
+//!   line crosses both long sides of every (s, ρ) section (an edge through the waterline,
+//!   e.g. the vertical edges of a floating floe) the whole wedge is a short closed form.
+//!   Otherwise (a rim edge cut along its length): the wet length along the edge at a section
+//!   point is a difference of two ramps, so volume, moments and areas are differences of
+//!   *ramp integrals* over the sector at the two end heights, divided by the height gain per
+//!   metre; each is closed form in polar coordinates (pieces between the angles where the
+//!   line meets the arc or κ = 0; radial integrals polynomial in κ or multiples of 1/κ²,
+//!   cos/κ³, sin/κ³ with antiderivatives tan ψ, 1/(2cos²ψ)): one `atan2` per wedge and one
+//!   `acos` per end. A nearly level edge (height change < 1e-4 r, where the difference would
+//!   cancel) uses the exact cut-sector area and moments at 2 Gauss nodes along the edge (1
+//!   node, exact, when level).
 //! * **vertex sectors**: the normal cone of the vertex is split into spherical triangles
 //!   (16 per fan triangle of the cone, weights their exact solid angles); along each direction
 //!   the radial integral is exact (the integrand is continuous in the direction, with a kink
@@ -38,8 +44,10 @@
 //!   integration): volume = `shape.volume` and area = S_c + 2M_c r + 4πr² exactly.
 //! * Level box floes against the exact integral of the horizontal cross-section: error
 //!   ≤ 1e-15 of the body volume while the waterline cuts only the flat sides, the flat faces
-//!   or the rounded zones away from the corners; ≤ 2.5e-6 of the body volume (4 × 3 × 1 m,
-//!   r = 0.1 m) when it cuts the rounded rim, from the corner-sector quadrature.
+//!   or the rounded zones away from the corners; ≤ 5.4e-6 of the body volume (4 × 3 × 1 m,
+//!   r = 0.1 m) when it cuts the rounded rim, from the corner-sector quadrature (≤ 2.7e-5 for
+//!   1.2 m square floes with r = 0.04–0.05 m, but ~3e-3 with r = 0.3 m: the 16-direction
+//!   sector quadrature is the accuracy limit for large radii).
 //! * Hexagonal floes (10 m, r = 0.05 and 0.1 m), level and tilted up to 1.2 rad, against a
 //!   column integration: agreement to the reference's own resolution, ~1e-6 of the body
 //!   volume (1600² columns); centre of buoyancy to ~2e-6 m.
@@ -49,24 +57,16 @@
 //! # Cost
 //!
 //! No allocation per call. Fully submerged: ~10 ns; otherwise it depends on how many pieces
-//! the waterline cuts. For a 6-sided floe 10 m × 1 m floating at its draft
-//! (`examples/bench_submerged.rs`, this 2-core AMD EPYC machine): ~1.9 µs level with r = 0.05 m,
-//! 3.5–3.7 µs with random tilts (which put the rounded top rim awash), 3.7–6.8 µs with
-//! r = 0.1 m (rim and top face at the waterline); a dry floe ~0.5–0.8 µs (exposed area only).
+//! the waterline cuts (`examples/bench_submerged.rs`, this 2-core AMD EPYC machine, quiet):
+//! 1.2 m square floes at their draft ~1.2–1.7 µs level (h = 0.3 m, r = 0.04 m with the rim
+//! awash; h = 0.5 and 1 m), 1.5–2.4 µs with tilts ≤ 0.01 rad and heave; a 6-sided floe
+//! 10 m × 1 m ~1.8–2.3 µs level, 2.6–4.1 µs tilted; a dry floe ~0.3–0.8 µs (exposed area only).
 
 use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::convex_core::{any_perpendicular, MAX_CORE_POINTS};
 use crate::geometry::{ConvexCore, DilatedShape};
-
-/// Gauss–Legendre nodes and weights on [0, 1].
-const GAUSS: [(f64, f64); 4] = [
-    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
-    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
-];
 
 /// Midpoint subdivisions of each spherical triangle of a vertex cone (4^levels pieces).
 const SECTOR_LEVELS: usize = 2;
@@ -605,119 +605,6 @@ fn polygon_sums(
     s
 }
 
-/// Integrals over the wet part of a wedge cross-section (s ∈ [0, L], ρ ∈ [0, r], wet where
-/// h_a + τ s + κ ρ < 0): ∫ρ, ∫ρ s, ∫ρ² (dρ ds), and the wet length at ρ = r.
-#[derive(Clone, Copy, Default)]
-struct SectionSums {
-    i0: f64,
-    is: f64,
-    irr: f64,
-}
-
-impl SectionSums {
-    #[inline(always)]
-    fn triangle(&mut self, p: [[f64; 2]; 3]) {
-        let area = 0.5
-            * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1])
-                - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]));
-        let (ss, sr) = (p[0][0] + p[1][0] + p[2][0], p[0][1] + p[1][1] + p[2][1]);
-        self.i0 += area * sr * (1.0 / 3.0);
-        let a12 = area * (1.0 / 12.0);
-        self.irr += a12 * (p[0][1] * p[0][1] + p[1][1] * p[1][1] + p[2][1] * p[2][1] + sr * sr);
-        self.is += a12 * (p[0][0] * p[0][1] + p[1][0] * p[1][1] + p[2][0] * p[2][1] + ss * sr);
-    }
-
-    #[inline(always)]
-    fn clipped(&mut self, p: [[f64; 2]; 3], h: [f64; 3]) {
-        let wet = [h[0] < 0.0, h[1] < 0.0, h[2] < 0.0];
-        let count = wet.iter().filter(|&&w| w).count();
-        let lerp =
-            |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t];
-        match count {
-            0 => {}
-            3 => self.triangle(p),
-            1 => {
-                let i = if wet[0] {
-                    0
-                } else if wet[1] {
-                    1
-                } else {
-                    2
-                };
-                let (j, k) = ((i + 1) % 3, (i + 2) % 3);
-                let qij = lerp(p[i], p[j], h[i] / (h[i] - h[j]));
-                let qik = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
-                self.triangle([p[i], qij, qik]);
-            }
-            _ => {
-                let k = if !wet[0] {
-                    0
-                } else if !wet[1] {
-                    1
-                } else {
-                    2
-                };
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                let qki = lerp(p[i], p[k], h[i] / (h[i] - h[k]));
-                let qjk = lerp(p[j], p[k], h[j] / (h[j] - h[k]));
-                self.triangle([qki, p[i], p[j]]);
-                self.triangle([qki, p[j], qjk]);
-            }
-        }
-    }
-}
-
-/// (sin θ, cos θ) for θ ∈ [0, π]: Taylor series of θ/4 (truncation below 1e-14) and two
-/// angle doublings; a few times faster than the library's `sin_cos`.
-#[inline(always)]
-fn sin_cos_0_pi(theta: f64) -> (f64, f64) {
-    let x = 0.25 * theta;
-    let x2 = x * x;
-    // Horner forms of the series with the reciprocal factorial ratios as constants (no
-    // division).
-    let mut s = x
-        * (1.0
-            - x2 * (1.0 / 6.0)
-                * (1.0
-                    - x2 * (1.0 / 20.0)
-                        * (1.0
-                            - x2 * (1.0 / 42.0)
-                                * (1.0
-                                    - x2 * (1.0 / 72.0)
-                                        * (1.0
-                                            - x2 * (1.0 / 110.0) * (1.0 - x2 * (1.0 / 156.0)))))));
-    let mut c = 1.0
-        - x2 * 0.5
-            * (1.0
-                - x2 * (1.0 / 12.0)
-                    * (1.0
-                        - x2 * (1.0 / 30.0)
-                            * (1.0
-                                - x2 * (1.0 / 56.0)
-                                    * (1.0
-                                        - x2 * (1.0 / 90.0)
-                                            * (1.0
-                                                - x2 * (1.0 / 132.0)
-                                                    * (1.0 - x2 * (1.0 / 182.0)))))));
-    for _ in 0..2 {
-        let (s2, c2) = (2.0 * s * c, c * c - s * s);
-        s = s2;
-        c = c2;
-    }
-    (s, c)
-}
-
-/// Fraction of a segment wet (h < 0) for end heights h0, h1 (linear in between).
-#[inline(always)]
-fn wet_fraction(h0: f64, h1: f64) -> f64 {
-    match (h0 < 0.0, h1 < 0.0) {
-        (true, true) => 1.0,
-        (false, false) => 0.0,
-        (true, false) => h0 / (h0 - h1),
-        (false, true) => h1 / (h1 - h0),
-    }
-}
-
 /// ∫ κ dφ from direction `a` to direction `b` (unit 2D vectors, angle increasing), with
 /// κ = c1 cos φ + c2 sin φ.
 #[inline(always)]
@@ -781,9 +668,17 @@ pub fn submerged(
         return full;
     }
     let n = g.vertices.len();
-    let mut heights = [0.0f64; MAX_CORE_POINTS];
+    // Most cores are small: fill (and zero) only a short array for them.
+    let mut small = [0.0f64; 32];
+    let mut large;
+    let heights: &mut [f64] = if n <= small.len() {
+        &mut small[..n]
+    } else {
+        large = [0.0f64; MAX_CORE_POINTS];
+        &mut large[..n]
+    };
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (h, v) in heights[..n].iter_mut().zip(&g.vertices) {
+    for (h, v) in heights.iter_mut().zip(&g.vertices) {
         *h = k.dot(v) + pz;
         lo = lo.min(*h);
         hi = hi.max(*h);
@@ -791,7 +686,7 @@ pub fn submerged(
     if hi + r < 0.0 {
         return full;
     }
-    let heights = &heights[..n];
+    let heights = &*heights;
     let dry_body = lo - r >= 0.0;
     let mut tot = Totals::default();
 
@@ -958,7 +853,7 @@ enum State {
 
 /// Edge wedge: precomputed when wholly wet, projected area when wholly dry, else the
 /// φ-quadrature of exactly integrated cross-sections.
-#[inline(never)]
+#[inline]
 fn edge_wedge(
     g: &SubmergedGeometry,
     e: &EdgeData,
@@ -1019,75 +914,272 @@ fn edge_wedge(
         return;
     }
 
-    // Breakpoints: κ = −h_a/r, κ = −h_b/r (cut line through a far corner), κ = 0.
-    let mut points = [[0.0f64; 2]; 7];
-    points[0] = [1.0, 0.0];
-    let mut count = 1;
-    if a > 0.0 {
-        let u0 = [c1 / a, c2 / a];
-        for v in [-ha / r, -hb / r, 0.0] {
-            let gamma = v / a;
-            if gamma.abs() >= 1.0 {
-                continue;
-            }
-            let sigma = (1.0 - gamma * gamma).sqrt();
-            for sgn in [1.0, -1.0] {
-                let d = [
-                    gamma * u0[0] - sgn * sigma * u0[1],
-                    gamma * u0[1] + sgn * sigma * u0[0],
-                ];
-                if inside_wedge(d, e.cos_alpha, e.sin_alpha) {
-                    points[count] = d;
-                    count += 1;
-                }
-            }
+    // General case: closed form from the cross-section integrals (see `SectionFrame`).
+    general_wedge(g, e, ha, hb, c1, c2, r, tot);
+}
+
+/// Relative height change along an edge (of r) below which a cut wedge is integrated along
+/// the edge by Gauss–Legendre (2 nodes) of exact cross-sections instead of the difference
+/// of ramp integrals (whose cancellation grows as (r/Δh)²): both errors stay ≲ 1e-7 of the
+/// wedge.
+const RAMP_THRESHOLD: f64 = 1e-4;
+
+/// A wedge cut in any other way, in closed form. With the end of the edge lower in the
+/// water as origin (height h₀, the other h₁ = h₀ + τL, τ ≥ 0) the wet length along the edge
+/// at a cross-section point y is clamp((−h₀ − g·y)/τ, 0, L), a difference of two ramps, so
+/// the volume and moments are differences of ramp integrals over the circular sector
+/// ([`section_integrals`]) at the heights h₀ and h₁ divided by τ; for a nearly level edge
+/// (Δh < `RAMP_THRESHOLD` r) the exact cross-section area and moments instead, at the
+/// 2 Gauss nodes along the edge (1 if level).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn general_wedge(
+    g: &SubmergedGeometry,
+    e: &EdgeData,
+    ha: f64,
+    hb: f64,
+    c1: f64,
+    c2: f64,
+    r: f64,
+    tot: &mut Totals,
+) {
+    let (o, d, h0, h1) = if hb >= ha {
+        (&g.vertices[e.a as usize], e.t, ha, hb)
+    } else {
+        (&g.vertices[e.b as usize], -e.t, hb, ha)
+    };
+    let f = SectionFrame::new(e, c1, c2, r);
+    let l = e.length;
+    let dh = h1 - h0;
+    let (volume, y, sm, wet, top);
+    if dh > RAMP_THRESHOLD * r {
+        let inv = l / dh;
+        let sa = section_integrals(&f, h0, true);
+        let sb = section_integrals(&f, h1, true);
+        volume = (sa.r0 - sb.r0) * inv;
+        y = [(sa.r1[0] - sb.r1[0]) * inv, (sa.r1[1] - sb.r1[1]) * inv];
+        sm = 0.5 * (sa.q0 - sb.q0) * inv * inv - l * inv * sb.r0;
+        wet = r * (sa.w - sb.w) * inv;
+        top = r * (l * sa.kplus - (sa.tp - sb.tp) * inv).max(0.0);
+    } else {
+        let nodes: &[(f64, f64)] = if dh == 0.0 { &[(0.5, 1.0)] } else { &GAUSS2 };
+        let (mut v, mut yy, mut s1, mut w, mut t) = (0.0, [0.0; 2], 0.0, 0.0, 0.0);
+        for &(x, wt) in nodes {
+            let sec = section_integrals(&f, h0 + dh * x, false);
+            let wl = wt * l;
+            v += wl * sec.a0;
+            yy[0] += wl * sec.a1[0];
+            yy[1] += wl * sec.a1[1];
+            s1 += wl * x * l * sec.a0;
+            w += wl * sec.wl;
+            t += wl * (sec.kplus - sec.tl);
+        }
+        (volume, y, sm, wet, top) = (v, yy, s1, r * w, r * t.max(0.0));
+    }
+    let (u0, u1) = (f.u[0], f.u[1]);
+    tot.volume += volume;
+    tot.moment +=
+        o * volume + d * sm + e.e1 * (y[0] * u0 - y[1] * u1) + e.e2 * (y[0] * u1 + y[1] * u0);
+    tot.wet += wet;
+    tot.top += top;
+}
+
+/// Gauss–Legendre, 2 nodes on [0, 1].
+const GAUSS2: [(f64, f64); 2] = [
+    (0.211_324_865_405_187_1, 0.5),
+    (0.788_675_134_594_812_9, 0.5),
+];
+
+/// The angular frame of a wedge cross-section: ψ measured from the direction u of the
+/// in-section gradient g = (c1, c2) of the height (|g| = `a`), so κ = a cos ψ; the sector
+/// spans ψ ∈ [ψ_s, ψ_e] = [−φ₀, α − φ₀]. Breakpoints as (ψ, cos ψ, sin ψ).
+struct SectionFrame {
+    a: f64,
+    r: f64,
+    u: [f64; 2],
+    start: [f64; 3],
+    end: [f64; 3],
+}
+
+impl SectionFrame {
+    #[inline(always)]
+    fn new(e: &EdgeData, c1: f64, c2: f64, r: f64) -> Self {
+        let a = (c1 * c1 + c2 * c2).sqrt();
+        let u = if a > 0.0 {
+            [c1 / a, c2 / a]
+        } else {
+            [1.0, 0.0]
+        };
+        let phi0 = u[1].atan2(u[0]);
+        let (ca, sa) = (e.cos_alpha, e.sin_alpha);
+        Self {
+            a,
+            r,
+            u,
+            start: [-phi0, u[0], -u[1]],
+            end: [e.alpha - phi0, ca * u[0] + sa * u[1], sa * u[0] - ca * u[1]],
         }
     }
-    points[count] = [e.cos_alpha, e.sin_alpha];
-    count += 1;
-    // Sort by angle (−cos φ increases on [0, π]).
-    let pts = &mut points[..count];
-    for i in 1..pts.len() {
+}
+
+/// Integrals over a wedge cross-section (the sector ρ ≤ r, ψ ∈ [ψ_s, ψ_e]) with the height
+/// c + κ(ψ) ρ at the point (ρ, ψ), κ = a cos ψ, wet where negative. With `ramp`: the ramp
+/// integrals ∫ max(0, −h) dA (`r0`), ∫ y max(0, −h) dA (`r1`, ψ-frame), ∫ max(0, −h)² dA
+/// (`q0`) and on the arc ∫ max(0, −h(r)) dψ (`w`), ∫ max(0, −h(r)) max(κ, 0) dψ (`tp`);
+/// without: the wet area `a0`, its first moment `a1` (ψ-frame), the wet arc angle `wl` and
+/// ∫ max(κ, 0) dψ over the wet arc (`tl`). Always ∫ max(κ, 0) dψ (`kplus`).
+///
+/// The sector splits at the angles where the cut line meets the arc (cos ψ = γ = −c/(r a))
+/// and where κ = 0; on each piece the wet radii are [0, r], [0, ρ*] or [ρ*, r] with
+/// ρ* = −c/κ, and the radial integrals are polynomials in κ, cos ψ, sin ψ (for r) or
+/// multiples of 1/κ², cos ψ/κ³, sin ψ/κ³ (for ρ*), whose ψ-antiderivatives are ψ, sin ψ,
+/// cos² … and tan ψ, 1/(2 cos² ψ): closed form, one `acos` per cross-section.
+#[derive(Clone, Copy, Default)]
+struct SectionIntegrals {
+    r0: f64,
+    r1: [f64; 2],
+    q0: f64,
+    w: f64,
+    tp: f64,
+    a0: f64,
+    a1: [f64; 2],
+    wl: f64,
+    tl: f64,
+    kplus: f64,
+}
+
+#[inline(always)]
+fn section_integrals(f: &SectionFrame, c: f64, ramp: bool) -> SectionIntegrals {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (a, r) = (f.a, f.r);
+    // A cut line this close to the axis contributes nothing measurable (and its tangents
+    // would overflow).
+    let c = if c.abs() < 1e-100 * r { 0.0 } else { c };
+    let gamma = if a > 0.0 {
+        -c / (r * a)
+    } else if c < 0.0 {
+        f64::INFINITY
+    } else {
+        f64::NEG_INFINITY
+    };
+    let mut pts = [[0.0f64; 3]; 8];
+    pts[0] = f.start;
+    let mut n = 1;
+    let (lo, hi) = (f.start[0], f.end[0]);
+    let beta = if gamma.abs() < 1.0 {
+        let beta = gamma.acos();
+        let sigma = (1.0 - gamma * gamma).sqrt();
+        for p in [
+            [-beta, gamma, -sigma],
+            [beta, gamma, sigma],
+            [2.0 * PI - beta, gamma, -sigma],
+        ] {
+            if p[0] > lo && p[0] < hi {
+                pts[n] = p;
+                n += 1;
+            }
+        }
+        beta
+    } else if gamma >= 1.0 {
+        0.0
+    } else {
+        4.0
+    };
+    for p in [
+        [-FRAC_PI_2, 0.0, -1.0],
+        [FRAC_PI_2, 0.0, 1.0],
+        [1.5 * PI, 0.0, -1.0],
+    ] {
+        if p[0] > lo && p[0] < hi {
+            pts[n] = p;
+            n += 1;
+        }
+    }
+    pts[n] = f.end;
+    n += 1;
+    let pts = &mut pts[..n];
+    for i in 2..pts.len() - 1 {
         let mut j = i;
-        while j > 0 && pts[j - 1][0] < pts[j][0] {
+        while j > 1 && pts[j - 1][0] > pts[j][0] {
             pts.swap(j - 1, j);
             j -= 1;
         }
     }
-
-    let l = e.length;
-    let (mut v0, mut vs, mut vc, mut vsn, mut wet_len, mut top) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (r2, r3) = (r * r, r * r * r);
+    let r4 = r2 * r2;
+    let mut s = SectionIntegrals::default();
     for w in pts.windows(2) {
-        let (ua, ub) = (w[0], w[1]);
-        let cross = ua[0] * ub[1] - ua[1] * ub[0];
-        let dot = ua[0] * ub[0] + ua[1] * ub[1];
-        if cross <= 0.0 && dot > 0.0 {
-            continue;
+        let (p, q) = (w[0], w[1]);
+        let delta = q[0] - p[0];
+        let mut mid = 0.5 * (p[0] + q[0]);
+        if mid > PI {
+            mid -= 2.0 * PI;
         }
-        let delta = cross.atan2(dot);
-        for &(lambda, weight) in &GAUSS {
-            let (st, ct) = sin_cos_0_pi(lambda * delta);
-            let (cos, sin) = (ua[0] * ct - ua[1] * st, ua[0] * st + ua[1] * ct);
-            let wt = weight * delta;
-            let kappa = c1 * cos + c2 * sin;
-            let rk = r * kappa;
-            let mut sec = SectionSums::default();
-            sec.clipped([[0.0, 0.0], [l, 0.0], [l, r]], [ha, hb, hb + rk]);
-            sec.clipped([[0.0, 0.0], [l, r], [0.0, r]], [ha, hb + rk, ha + rk]);
-            let wl = l * wet_fraction(ha + rk, hb + rk);
-            v0 += wt * sec.i0;
-            vs += wt * sec.is;
-            vc += wt * sec.irr * cos;
-            vsn += wt * sec.irr * sin;
-            wet_len += wt * wl;
-            top += wt * (l - wl) * kappa.max(0.0);
+        let up = mid.abs() < FRAC_PI_2;
+        let inside = mid.abs() < beta;
+        let ic = q[2] - p[2];
+        if up {
+            s.kplus += a * ic;
+        }
+        // Radii wet at this angle: [0, r] (`full`), [0, ρ*] (sign 1), [ρ*, r] (full, sign −1).
+        let (full, sign) = if c < 0.0 {
+            if inside {
+                (false, 1.0)
+            } else {
+                (true, 0.0)
+            }
+        } else if inside {
+            (false, 0.0)
+        } else {
+            (true, -1.0)
+        };
+        if full {
+            let is = p[1] - q[1];
+            let icc = 0.5 * delta + 0.5 * (q[2] * q[1] - p[2] * p[1]);
+            if ramp {
+                let ics = 0.5 * (q[2] * q[2] - p[2] * p[2]);
+                s.r0 += -0.5 * c * r2 * delta - a * r3 * (1.0 / 3.0) * ic;
+                s.r1[0] += -c * r3 * (1.0 / 3.0) * ic - 0.25 * a * r4 * icc;
+                s.r1[1] += -c * r3 * (1.0 / 3.0) * is - 0.25 * a * r4 * ics;
+                s.q0 += 0.5 * c * c * r2 * delta
+                    + 2.0 / 3.0 * c * a * r3 * ic
+                    + 0.25 * a * a * r4 * icc;
+                s.w += -c * delta - r * a * ic;
+                if up {
+                    s.tp += -c * a * ic - r * a * a * icc;
+                }
+            } else {
+                s.a0 += 0.5 * r2 * delta;
+                s.a1[0] += r3 * (1.0 / 3.0) * ic;
+                s.a1[1] += r3 * (1.0 / 3.0) * is;
+                s.wl += delta;
+                if up {
+                    s.tl += a * ic;
+                }
+            }
+        }
+        if sign != 0.0 && c != 0.0 {
+            // ∫ dψ/cos²ψ = tan ψ, ∫ sin ψ/cos³ψ dψ = 1/(2 cos²ψ).
+            let jt = q[2] / q[1] - p[2] / p[1];
+            let jh = 0.5 / (q[1] * q[1]) - 0.5 / (p[1] * p[1]);
+            let (ia2, c2) = (1.0 / (a * a), c * c);
+            let ia3 = ia2 / a;
+            if ramp {
+                let c4 = c2 * c2;
+                s.r0 += sign * (-(1.0 / 6.0) * c2 * c * ia2) * jt;
+                let k = sign * (1.0 / 12.0) * c4 * ia3;
+                s.r1[0] += k * jt;
+                s.r1[1] += k * jh;
+                s.q0 += sign * (1.0 / 12.0) * c4 * ia2 * jt;
+            } else {
+                s.a0 += sign * 0.5 * c2 * ia2 * jt;
+                let k = -sign * (1.0 / 3.0) * c2 * c * ia3;
+                s.a1[0] += k * jt;
+                s.a1[1] += k * jh;
+            }
         }
     }
-    let pa = &g.vertices[e.a as usize];
-    tot.volume += v0;
-    tot.moment += pa * v0 + e.t * vs + e.e1 * vc + e.e2 * vsn;
-    tot.wet += r * wet_len;
-    tot.top += r * top;
+    s
 }
 
 /// Integrals of cos, sin, cos², sin², sin cos over the angles from unit direction `a` to `b`
@@ -1109,7 +1201,7 @@ fn trig_integrals(a: [f64; 2], b: [f64; 2], delta: f64) -> [f64; 5] {
 /// s < s* = (H − κρ)/τ measured from `o` along `d`, H = −h(o) ≥ 0, `h_far` the height of
 /// the other end, τ > 0 the height gain per metre along `d`. Closed form.
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
+#[inline]
 fn crossing_wedge(
     e: &EdgeData,
     o: &Vector3<f64>,
@@ -1202,7 +1294,7 @@ fn crossing_wall(
 
 /// Vertex sector: precomputed when wholly wet, projected area when wholly dry, else the
 /// direction quadrature with exact radial integrals.
-#[inline(never)]
+#[inline]
 fn vertex_sector(
     g: &SubmergedGeometry,
     s: &SectorData,
@@ -1277,7 +1369,7 @@ fn vertex_sector(
 }
 
 /// Whether the whole sector is above water, using the exact least k·u over the cone.
-#[inline(never)]
+#[inline]
 fn sector_range_dry(
     g: &SubmergedGeometry,
     s: &SectorData,
@@ -1294,7 +1386,7 @@ fn sector_range_dry(
 }
 
 /// Whether the whole sector is below water, using the exact greatest k·u over the cone.
-#[inline(never)]
+#[inline]
 fn sector_range_wet(
     g: &SubmergedGeometry,
     s: &SectorData,
