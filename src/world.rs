@@ -764,12 +764,17 @@ impl World {
 
     /// Smallest m/k: the stiffest face–face contact against the lightest body.
     fn min_mass_over_stiffness(&self) -> Option<(f64, f64)> {
-        let stiffest_modulus = self
-            .scratch
-            .pair_table
-            .iter()
-            .map(|p| p.effective_modulus)
-            .fold(0.0, f64::max);
+        // The stiffest partner of a dynamic body's material: E* against every material
+        // (contacts between two kinematic bodies never happen, so their E* does not count).
+        let compliance =
+            |m: &Material| (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
+        let materials = &self.state.materials;
+        let stiffest_against = |i: usize| {
+            materials
+                .iter()
+                .map(|m| 1.0 / (compliance(&materials[i]) + compliance(m)))
+                .fold(0.0, f64::max)
+        };
         self.state
             .bodies
             .iter()
@@ -794,7 +799,7 @@ impl World {
                     })
                     .fold(0.0, f64::max);
                 let k = 2.0
-                    * stiffest_modulus
+                    * stiffest_against(b.material as usize)
                     * crate::contact::normal_force::FACE_FACE_BETA
                     * (largest_face / std::f64::consts::PI).sqrt();
                 (b.mass, k)

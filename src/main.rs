@@ -1,0 +1,523 @@
+//! `dilateddem`: the command line (interfaces.md "Command line").
+//!
+//! Exit status: 0 on success, 2 for bad input (the message names the file, the key or the
+//! line), 1 for a failure during the run (or an interrupted run).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand};
+
+/// `println!` that ignores a closed stdout (`dilateddem check x | head`) instead of panicking.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use dilateddem::dynamics::BodyKind;
+use dilateddem::output::{legacy::import_legacy, ResultsWriter, RunInfo};
+use dilateddem::scenario::{Scenario, ShapeSpec, Simulation};
+
+/// Discrete element method on dilated polyhedra for sea-ice loads on offshore structures.
+#[derive(Parser, Debug)]
+#[command(name = "dilateddem", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Runs a scenario stand-alone (structures' motion prescribed) and writes a results folder.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Results folder (default results/<scenario file stem>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: the scenario's simulation.threads; 0 = all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Simulated duration, s (overrides simulation.duration).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Overrides a scenario key by its dotted path, e.g. ice.field.thickness=0.8.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validates a scenario and prints what it describes, without running it.
+    Check {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// Overrides a scenario key by its dotted path.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Generates the scenario's ice field only and writes it as a field file (JSON).
+    Field {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// The field file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Overrides a scenario key by its dotted path.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Converts the original program's input files to a scenario file.
+    ImportLegacy {
+        /// The legacy parameter file (`inp`).
+        #[arg(long)]
+        inp: PathBuf,
+        /// The legacy floe polygon file.
+        #[arg(long)]
+        polys: Option<PathBuf>,
+        /// The legacy structure file.
+        #[arg(long = "struct")]
+        structure: Option<PathBuf>,
+        /// The scenario file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Opens the 3D viewer on a results folder (not available yet).
+    View {
+        /// The results folder.
+        dir: PathBuf,
+    },
+    /// Writes load plots (PNG) into a results folder (not available yet).
+    Plot {
+        /// The results folder.
+        dir: PathBuf,
+    },
+}
+
+/// A failure: the message and the exit status.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+fn bad_input(e: impl std::fmt::Display) -> Failure {
+    Failure {
+        code: 2,
+        message: e.to_string(),
+    }
+}
+
+fn run_failure(e: impl std::fmt::Display) -> Failure {
+    Failure {
+        code: 1,
+        message: e.to_string(),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            threads,
+            duration,
+            set,
+            quiet,
+        } => run(&scenario, out, threads, duration, set, quiet),
+        Command::Check { scenario, set } => check(&scenario, &set),
+        Command::Field { scenario, out, set } => field(&scenario, &out, &set),
+        Command::ImportLegacy {
+            inp,
+            polys,
+            structure,
+            out,
+        } => legacy(&inp, polys.as_deref(), structure.as_deref(), &out),
+        Command::View { .. } => Err(run_failure("`view` is not available yet (planned)")),
+        Command::Plot { .. } => Err(run_failure("`plot` is not available yet (planned)")),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {}", f.message);
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn load(path: &Path, set: &[String]) -> Result<Scenario, Failure> {
+    Scenario::load(path, set).map_err(bad_input)
+}
+
+fn run(
+    path: &Path,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    duration: Option<f64>,
+    mut set: Vec<String>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    if let Some(d) = duration {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(bad_input(format!(
+                "--duration must be a finite number of seconds ≥ 0, got {d}"
+            )));
+        }
+        set.push(format!("simulation.duration={d:?}"));
+    }
+    let scenario = load(path, &set)?;
+    let sim = scenario.build(threads).map_err(bad_input)?;
+    let out = out.unwrap_or_else(|| {
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Path::new("results").join(stem)
+    });
+    let mut writer = ResultsWriter::create(&out, &sim.structures).map_err(bad_input)?;
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        // A second handler cannot be installed in one process; without one Ctrl-C just ends
+        // the process (loads.csv is flushed row by row anyway).
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+
+    let outcome = simulate(sim, &mut writer, &interrupted, quiet);
+    let (info, error) = match outcome {
+        Ok(info) => (info, None),
+        Err((info, message)) => (info, Some(message)),
+    };
+    writer.write_summary(&info).map_err(run_failure)?;
+    match error {
+        None if info.complete => {
+            if !quiet {
+                eprintln!(
+                    "done: {} steps, {:.3} s simulated in {:.1} s; results in {}",
+                    info.steps,
+                    info.simulated_time,
+                    info.wall_seconds,
+                    out.display()
+                );
+            }
+            Ok(())
+        }
+        None => Err(run_failure(format!(
+            "interrupted at t = {:.6} s after {} steps; the results so far are in {} \
+             (summary.json has complete = false)",
+            info.simulated_time,
+            info.steps,
+            out.display()
+        ))),
+        Some(message) => Err(run_failure(format!(
+            "{message}; the results up to t = {:.6} s are in {}",
+            info.simulated_time,
+            out.display()
+        ))),
+    }
+}
+
+/// Steps the simulation to its duration, writing samples, frames and periodic summaries.
+/// Returns the run's summary figures, with an error message when the run failed.
+fn simulate(
+    mut sim: Simulation,
+    writer: &mut ResultsWriter,
+    interrupted: &AtomicBool,
+    quiet: bool,
+) -> Result<RunInfo, (RunInfo, String)> {
+    const SUMMARY_EVERY: u64 = 100;
+    let dt = sim.world.time_step();
+    let start_time = sim.world.time();
+    let start_steps = sim.world.steps();
+    let total_steps = if sim.duration > 0.0 {
+        (sim.duration / dt - 1e-9).ceil().max(0.0) as u64
+    } else {
+        0
+    };
+    let fs = sim.sampling_frequency;
+    let total_samples = (sim.duration * fs + 1e-9).floor().max(0.0) as u64;
+    let frame_dt = sim.frame_interval;
+    let floes = sim.floes.len();
+    let structures = sim.structures.len() as u32;
+    let started = Instant::now();
+
+    let info = |sim: &Simulation, wall: f64, complete: bool| RunInfo {
+        floes,
+        time_step: dt,
+        steps: sim.world.steps() - start_steps,
+        wall_seconds: wall,
+        simulated_time: sim.world.time() - start_time,
+        removed_floes: sim
+            .floes
+            .iter()
+            .filter(|&&b| {
+                sim.world
+                    .bodies()
+                    .get(b as usize)
+                    .is_some_and(|body| body.kind == BodyKind::Removed)
+            })
+            .count(),
+        broken_bonds: None,
+        complete,
+    };
+    let fail = |sim: &Simulation, writer: &ResultsWriter, message: String| {
+        let i = info(sim, started.elapsed().as_secs_f64(), false);
+        let _ = writer.write_floes(&sim.world, &sim.floes);
+        (i, message)
+    };
+
+    let progress = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::with_draw_target(Some(total_steps), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{bar:30.cyan/blue} {percent:>3}% {elapsed_precise} ETA {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    };
+
+    // A summary from the start, so that the folder always has one.
+    writer
+        .write_summary(&info(&sim, 0.0, false))
+        .map_err(|e| fail(&sim, writer, e.to_string()))?;
+    let mut next_sample = 1u64;
+    let mut next_frame = 0u64;
+    if frame_dt > 0.0 {
+        writer
+            .write_frame(&sim.world, &sim.floes)
+            .map_err(|e| fail(&sim, writer, e.to_string()))?;
+        next_frame = 1;
+    }
+    let mut last_update = Instant::now();
+    let mut step = 0u64;
+    while step < total_steps {
+        if interrupted.load(Ordering::SeqCst) {
+            break;
+        }
+        if let Err(e) = sim.world.step() {
+            progress.abandon();
+            return Err(fail(&sim, writer, format!("the run failed: {e}")));
+        }
+        step += 1;
+        let t = sim.world.time() - start_time;
+        // Samples due by the end of this step (several only when dt > 1/fs: then the later
+        // rows repeat this step's mean).
+        let mut taken: Option<Vec<_>> = None;
+        while next_sample <= total_samples && t >= next_sample as f64 / fs - 0.5 * dt {
+            let samples = taken.get_or_insert_with(|| {
+                (0..structures)
+                    .map(|i| sim.world.take_structure_load(i).unwrap_or_default())
+                    .collect()
+            });
+            writer
+                .write_sample(next_sample as f64 / fs, samples)
+                .map_err(|e| fail(&sim, writer, e.to_string()))?;
+            if writer.samples().is_multiple_of(SUMMARY_EVERY) {
+                let partial = info(&sim, started.elapsed().as_secs_f64(), false);
+                writer
+                    .write_summary(&partial)
+                    .map_err(|e| fail(&sim, writer, e.to_string()))?;
+            }
+            next_sample += 1;
+        }
+        if frame_dt > 0.0 && t >= next_frame as f64 * frame_dt - 0.5 * dt {
+            writer
+                .write_frame(&sim.world, &sim.floes)
+                .map_err(|e| fail(&sim, writer, e.to_string()))?;
+            while t >= next_frame as f64 * frame_dt - 0.5 * dt {
+                next_frame += 1;
+            }
+        }
+        if last_update.elapsed() >= Duration::from_millis(200) {
+            last_update = Instant::now();
+            let wall = started.elapsed().as_secs_f64();
+            let rate = floes as f64 * step as f64 / wall.max(1e-9);
+            progress.set_position(step);
+            progress.set_message(format!("t = {t:.2} s, {} floe-steps/s", human_rate(rate)));
+        }
+    }
+    progress.finish_and_clear();
+    let complete = step >= total_steps;
+    writer
+        .write_floes(&sim.world, &sim.floes)
+        .map_err(|e| fail(&sim, writer, e.to_string()))?;
+    writer
+        .flush()
+        .map_err(|e| fail(&sim, writer, e.to_string()))?;
+    Ok(info(&sim, started.elapsed().as_secs_f64(), complete))
+}
+
+fn human_rate(x: f64) -> String {
+    if x >= 1e9 {
+        format!("{:.2} G", x / 1e9)
+    } else if x >= 1e6 {
+        format!("{:.2} M", x / 1e6)
+    } else if x >= 1e3 {
+        format!("{:.1} k", x / 1e3)
+    } else {
+        format!("{x:.0}")
+    }
+}
+
+fn describe_shape(shape: &ShapeSpec) -> String {
+    match shape {
+        ShapeSpec::Cylinder {
+            diameter,
+            bottom,
+            top,
+        } => format!("cylinder, diameter {diameter} m, z from {bottom} to {top} m"),
+        ShapeSpec::Cone {
+            waterline_diameter,
+            angle,
+            neck_diameter,
+            bottom,
+            top,
+            downward,
+        } => format!(
+            "{} cone, waterline diameter {waterline_diameter} m, angle {angle}°, neck \
+             diameter {neck_diameter} m, z from {bottom} to {top} m",
+            if *downward { "downward" } else { "upward" }
+        ),
+        ShapeSpec::Box { size, bottom } => format!(
+            "box, {} × {} × {} m, bottom at z = {bottom} m",
+            size[0], size[1], size[2]
+        ),
+        ShapeSpec::Mesh { file, scale } => format!("mesh {file} (scale {scale})"),
+    }
+}
+
+fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
+    let scenario = load(path, set)?;
+    scenario.validate().map_err(bad_input)?;
+    let sim = scenario.build(None).map_err(bad_input)?;
+    let world = &sim.world;
+    let masses: Vec<f64> = sim
+        .floes
+        .iter()
+        .filter_map(|&b| world.bodies().get(b as usize).map(|body| body.mass))
+        .collect();
+    let total_mass: f64 = masses.iter().sum();
+    out!("scenario: {}", path.display());
+    out!("floes: {}", sim.floes.len());
+    let concentration = if sim.region_area > 0.0 {
+        sim.ice_area / sim.region_area
+    } else {
+        0.0
+    };
+    out!(
+        "ice area: {:.3} m² of {:.3} m² (concentration {:.4})",
+        sim.ice_area,
+        sim.region_area,
+        concentration
+    );
+    if let Some(report) = &sim.field_report {
+        out!(
+            "field generator: {} floes, concentration {:.4}, mean floe area {:.3} m²",
+            report.floes,
+            report.concentration,
+            report.mean_area
+        );
+        for r in &report.removed {
+            out!("  removed: {r}");
+        }
+    }
+    out!("total floe mass: {total_mass:.6e} kg");
+    if !masses.is_empty() {
+        out!(
+            "mean floe mass: {:.6e} kg",
+            total_mass / masses.len() as f64
+        );
+    }
+    let setting = scenario.simulation.time_step;
+    out!(
+        "time step: {:.6e} s ({})",
+        world.time_step(),
+        if setting > 0.0 { "set" } else { "automatic" }
+    );
+    out!("critical time step: {:.6e} s", world.critical_time_step());
+    out!(
+        "duration: {} s, sampling {} Hz, frames every {} s",
+        sim.duration,
+        sim.sampling_frequency,
+        sim.frame_interval
+    );
+    out!("structures: {}", sim.structures.len());
+    for (i, name) in sim.structures.iter().enumerate() {
+        let shape = scenario
+            .structure
+            .get(i)
+            .map_or_else(|| "?".to_string(), |s| describe_shape(&s.shape));
+        out!("  {name}: {shape}");
+    }
+    Ok(())
+}
+
+fn field(path: &Path, out: &Path, set: &[String]) -> Result<(), Failure> {
+    let scenario = load(path, set)?;
+    let (field, report) = scenario.ice_field().map_err(bad_input)?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| bad_input(format!("{}: {e}", parent.display())))?;
+    }
+    field.write(out).map_err(run_failure)?;
+    out!("wrote {} floes to {}", field.floes.len(), out.display());
+    if let Some(r) = report {
+        out!(
+            "concentration {:.4}, mean floe area {:.3} m²",
+            r.concentration,
+            r.mean_area
+        );
+        for line in &r.removed {
+            out!("  removed: {line}");
+        }
+    }
+    Ok(())
+}
+
+fn legacy(
+    inp: &Path,
+    polys: Option<&Path>,
+    structure: Option<&Path>,
+    out: &Path,
+) -> Result<(), Failure> {
+    let read = |p: &Path| {
+        std::fs::read(p)
+            .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
+            .map_err(|e| bad_input(format!("{}: cannot read: {e}", p.display())))
+    };
+    let inp_text = read(inp)?;
+    let polys_text = polys.map(read).transpose()?;
+    let struct_text = structure.map(read).transpose()?;
+    let (toml_text, report) =
+        import_legacy(&inp_text, polys_text.as_deref(), struct_text.as_deref())
+            .map_err(|e| bad_input(format!("{}: {e}", inp.display())))?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| bad_input(format!("{}: {e}", parent.display())))?;
+    }
+    std::fs::write(out, &toml_text).map_err(|e| bad_input(format!("{}: {e}", out.display())))?;
+    out!("wrote {} from {}", out.display(), inp.display());
+    if !report.is_empty() {
+        out!("not converted or to check:");
+        for line in &report {
+            out!("  {line}");
+        }
+    }
+    // The result must load; a failure here is a bug of the converter, reported as such.
+    Scenario::load(out, &[]).map_err(|e| {
+        run_failure(format!(
+            "the converted scenario does not load (please report): {e}"
+        ))
+    })?;
+    Ok(())
+}
