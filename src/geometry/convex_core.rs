@@ -263,6 +263,42 @@ impl ConvexCore {
         Ok(hull)
     }
 
+    /// The faces around vertex `v` in cyclic order, counter-clockwise seen from outside, by
+    /// walking across the edges (from a face, the next is across its edge that arrives at
+    /// `v`); None if the walk does not close over all of the vertex's faces.
+    pub fn faces_around_vertex(&self, v: usize) -> Option<Vec<u32>> {
+        let around = self.vertex_faces.get(v)?;
+        let start = *around.first()?;
+        let edges_here = self.vertex_edges.get(v)?;
+        let mut order = Vec::with_capacity(around.len());
+        let mut face = start;
+        loop {
+            order.push(face);
+            if order.len() > around.len() {
+                return None;
+            }
+            let loop_vertices = &self.faces.get(face as usize)?.vertices;
+            let at = loop_vertices.iter().position(|&i| i as usize == v)?;
+            let previous = loop_vertices[(at + loop_vertices.len() - 1) % loop_vertices.len()];
+            let edge = edges_here
+                .iter()
+                .filter_map(|&e| self.edges.get(e as usize))
+                .find(|e| {
+                    (e.vertices[0] as usize == v && e.vertices[1] == previous)
+                        || (e.vertices[1] as usize == v && e.vertices[0] == previous)
+                })?;
+            face = if edge.faces[0] == face {
+                edge.faces[1]
+            } else {
+                edge.faces[0]
+            };
+            if face == start {
+                break;
+            }
+        }
+        (order.len() == around.len()).then_some(order)
+    }
+
     /// Core volume V_c, m³ (divergence theorem over the faces).
     pub fn volume(&self) -> f64 {
         self.faces

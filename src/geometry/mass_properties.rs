@@ -301,7 +301,7 @@ fn ordered_vertex_faces(core: &ConvexCore, v: usize, position: &Vector3<f64>) ->
     let Some(around) = core.vertex_faces.get(v) else {
         return Vec::new();
     };
-    if let Some(walk) = walk_vertex_faces(core, v, around) {
+    if let Some(walk) = core.faces_around_vertex(v) {
         return walk;
     }
     // Fallback: the vertex's direction from the vertex mean (the local origin) is inside
@@ -330,38 +330,6 @@ fn ordered_vertex_faces(core: &ConvexCore, v: usize, position: &Vector3<f64>) ->
         .collect();
     keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
     keyed.into_iter().map(|k| k.1).collect()
-}
-
-fn walk_vertex_faces(core: &ConvexCore, v: usize, around: &[u32]) -> Option<Vec<u32>> {
-    let start = *around.first()?;
-    let edges_here = core.vertex_edges.get(v)?;
-    let mut order = Vec::with_capacity(around.len());
-    let mut face = start;
-    loop {
-        order.push(face);
-        if order.len() > around.len() {
-            return None;
-        }
-        let loop_vertices = &core.faces.get(face as usize)?.vertices;
-        let at = loop_vertices.iter().position(|&i| i as usize == v)?;
-        let previous = loop_vertices[(at + loop_vertices.len() - 1) % loop_vertices.len()];
-        let edge = edges_here
-            .iter()
-            .filter_map(|&e| core.edges.get(e as usize))
-            .find(|e| {
-                (e.vertices[0] as usize == v && e.vertices[1] == previous)
-                    || (e.vertices[1] as usize == v && e.vertices[0] == previous)
-            })?;
-        face = if edge.faces[0] == face {
-            edge.faces[1]
-        } else {
-            edge.faces[0]
-        };
-        if face == start {
-            break;
-        }
-    }
-    (order.len() == around.len()).then_some(order)
 }
 
 /// |Ω|, ∫ u dΩ and ∫ u uᵀ dΩ over a convex spherical polygon.
@@ -482,10 +450,7 @@ mod tests {
             for v in 0..core.vertices.len() {
                 let position = core.vertices[v] - reference;
                 let order = ordered_vertex_faces(&core, v, &position);
-                assert_eq!(
-                    walk_vertex_faces(&core, v, &core.vertex_faces[v]).unwrap(),
-                    order
-                );
+                assert_eq!(core.faces_around_vertex(v).unwrap(), order);
                 let normals: Vec<_> = order
                     .iter()
                     .map(|&f| core.faces[f as usize].normal)

@@ -443,7 +443,7 @@ fn subdivide(t: [Vector3<f64>; 3], levels: usize, out: &mut Vec<[f64; 4]>) {
 /// sorting by angle about the vertex direction.
 fn ordered_vertex_faces(core: &ConvexCore, v: usize, position: &Vector3<f64>) -> Vec<u32> {
     let around = &core.vertex_faces[v];
-    if let Some(walk) = walk_vertex_faces(core, v, around) {
+    if let Some(walk) = core.faces_around_vertex(v) {
         return walk;
     }
     let mean = core
@@ -466,38 +466,6 @@ fn ordered_vertex_faces(core: &ConvexCore, v: usize, position: &Vector3<f64>) ->
         .collect();
     keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
     keyed.into_iter().map(|k| k.1).collect()
-}
-
-fn walk_vertex_faces(core: &ConvexCore, v: usize, around: &[u32]) -> Option<Vec<u32>> {
-    let start = *around.first()?;
-    let edges_here = core.vertex_edges.get(v)?;
-    let mut order = Vec::with_capacity(around.len());
-    let mut face = start;
-    loop {
-        order.push(face);
-        if order.len() > around.len() {
-            return None;
-        }
-        let loop_vertices = &core.faces.get(face as usize)?.vertices;
-        let at = loop_vertices.iter().position(|&i| i as usize == v)?;
-        let previous = loop_vertices[(at + loop_vertices.len() - 1) % loop_vertices.len()];
-        let edge = edges_here
-            .iter()
-            .filter_map(|&e| core.edges.get(e as usize))
-            .find(|e| {
-                (e.vertices[0] as usize == v && e.vertices[1] == previous)
-                    || (e.vertices[1] as usize == v && e.vertices[0] == previous)
-            })?;
-        face = if edge.faces[0] == face {
-            edge.faces[1]
-        } else {
-            edge.faces[0]
-        };
-        if face == start {
-            break;
-        }
-    }
-    (order.len() == around.len()).then_some(order)
 }
 
 /// Sums over the wet part of a planar polygon: area, ∫h, ∫h², ∫x h.
