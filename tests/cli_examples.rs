@@ -68,3 +68,46 @@ fn every_example_runs_with_the_cli() {
         assert!(out.join("floes.csv").exists());
     }
 }
+
+#[test]
+fn every_bad_scenario_exits_with_code_2_and_names_the_file_and_the_problem() {
+    let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&bad).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{} states no message", path.display()));
+        let output = Command::new(env!("CARGO_BIN_EXE_dilateddem"))
+            .args(["check", path.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(
+            output.status.code(),
+            Some(2),
+            "{}: exit {:?}, stderr {stderr}",
+            path.display(),
+            output.status.code()
+        );
+        assert!(
+            stderr.contains(expect.trim()),
+            "{}: stderr lacks `{expect}`: {stderr}",
+            path.display()
+        );
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert!(
+            stderr.contains(name.as_ref()) || stderr.contains(".stl") || stderr.contains(".json"),
+            "{}: stderr does not name the file: {stderr}",
+            path.display()
+        );
+        checked += 1;
+    }
+    assert!(checked >= 11, "only {checked} bad scenarios");
+}
