@@ -475,7 +475,12 @@ impl World {
                     centre: b.position,
                 }
             };
-            let pieces: Vec<(u32, Option<ContactGeometry>)> = touching[start..end]
+            // The true overlap of the body with a plane of the structure is the deepest of
+            // its element contacts on that plane (their union is the plane). A plane reading
+            // may not exceed it: a support-plane separation along a face normal only bounds
+            // the distance from below (a floe beside a pile's facet would show a false overlap
+            // along the next facet's normal).
+            let readings: Vec<(u32, ContactGeometry)> = touching[start..end]
                 .iter()
                 .map(|&(_, _, k)| {
                     let c = &s.contacts[k as usize];
@@ -484,8 +489,22 @@ impl World {
                         .elements
                         .binary_search(&element)
                         .expect("element of the structure");
-                    let plane = st.element_planes[index];
-                    let g = oriented_geometry(c, body);
+                    (st.element_planes[index], oriented_geometry(c, body))
+                })
+                .collect();
+            let deepest_on_plane = |plane: u32| {
+                readings
+                    .iter()
+                    .filter(|(p, _)| *p == plane)
+                    .map(|(_, g)| g.overlap)
+                    .fold(0.0, f64::max)
+            };
+            let pieces: Vec<(u32, Option<ContactGeometry>)> = touching[start..end]
+                .iter()
+                .zip(&readings)
+                .map(|(&(_, _, k), &(plane, g))| {
+                    let c = &s.contacts[k as usize];
+                    let element = if c.a == body { c.b } else { c.a };
                     let plane_normal = st.orientation * st.plane_normals[plane as usize];
                     if g.normal.dot(&plane_normal) < 10f64.to_radians().cos() {
                         return (plane, Some(g));
@@ -500,6 +519,10 @@ impl World {
                     };
                     let overlap = element_view.radius + floe_view.radius
                         - separation_along(&element_view, &floe_view, &plane_normal);
+                    let limit = deepest_on_plane(plane);
+                    if overlap > limit * (1.0 + 1e-3) + 1e-12 {
+                        return (plane, Some(g));
+                    }
                     (
                         plane,
                         (overlap > 0.0).then(|| {
