@@ -1,0 +1,270 @@
+"""DilatedDEM.fmu checked with fmpy (pytest). Not wired into CI yet.
+
+    python3 -m venv /tmp/fmuvenv && /tmp/fmuvenv/bin/pip install fmpy pytest
+    /tmp/fmuvenv/bin/python -m pytest tests/fmu -v
+
+Uses $DILATEDDEM_FMU if set, else builds the FMU with
+`cargo run --release -p dilateddem-fmu --bin package` into a temporary folder.
+"""
+
+import math
+import os
+import shutil
+import struct
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[2]
+INPUTS = ["structure.x", "structure.y", "structure.z", "structure.roll", "structure.pitch",
+          "structure.yaw", "structure.vx", "structure.vy", "structure.vz", "structure.wx",
+          "structure.wy", "structure.wz"]
+REAL_OUTPUTS = ["ice.Fx", "ice.Fy", "ice.Fz", "ice.Mx", "ice.My", "ice.Mz", "ice.body.Fx",
+                "ice.body.Fy", "ice.body.Fz", "ice.body.Mx", "ice.body.My", "ice.body.Mz",
+                "ice.peak_force"]
+INT_OUTPUTS = ["ice.contacts", "ice.floes", "ice.broken_bonds"]
+H = 0.01
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    given = os.environ.get("DILATEDDEM_FMU")
+    if given:
+        return given
+    out = Path(tempfile.mkdtemp(prefix="dilateddem fmu ")) / "DilatedDEM.fmu"  # a space on purpose
+    subprocess.run(["cargo", "run", "--release", "-q", "-p", "dilateddem-fmu", "--bin", "package",
+                    "--", "--out", str(out)], cwd=ROOT, check=True)
+    return str(out)
+
+
+@pytest.fixture(scope="session")
+def unpacked(fmu_path):
+    md = read_model_description(fmu_path)
+    d = extract(fmu_path, unzipdir=tempfile.mkdtemp(prefix="dilateddem unzip "))
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    yield md, d, vrs
+    shutil.rmtree(d, ignore_errors=True)
+
+
+def new_slave(unpacked, name="fmu", guid=None, start=True):
+    md, d, vrs = unpacked
+    s = FMU2Slave(guid=guid or md.guid, unzipDirectory=d,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    s.instantiate()
+    if start:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+    return s
+
+
+def set_inputs(s, vrs, **kw):
+    names = [n for n in INPUTS if n.split(".")[1] in kw]
+    s.setReal([vrs[n] for n in names], [float(kw[n.split(".")[1]]) for n in names])
+
+
+def outputs(s, vrs):
+    return (s.getReal([vrs[n] for n in REAL_OUTPUTS]), s.getInteger([vrs[n] for n in INT_OUTPUTS]))
+
+
+def bits(values):
+    return [struct.pack("<d", v) for v in values]
+
+
+def drive(s, vrs, t0, n, x0=1.5, vx=1.0):
+    """n steps of H with the pile moving at vx from x0 (at t=0); returns the outputs."""
+    rows = []
+    t = t0
+    for _ in range(n):
+        set_inputs(s, vrs, x=x0 + vx * t, vx=vx)
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        t += H
+        rows.append(outputs(s, vrs))
+    return t, rows
+
+
+def test_validate(fmu_path):
+    problems = validate_fmu(fmu_path)
+    assert problems == [], problems
+
+
+def test_open_water_zero_load(unpacked):
+    _, _, vrs = unpacked
+    s = new_slave(unpacked)
+    t = 0.0
+    for _ in range(20):
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        t += H
+        reals, ints = outputs(s, vrs)
+        assert all(v == 0.0 for v in reals), reals
+        assert ints[0] == 0 and ints[1] == 30 and ints[2] == 0
+    s.terminate()
+    s.freeInstance()
+
+
+def test_variable_step_sizes_land_on_the_point(unpacked):
+    _, _, vrs = unpacked
+    s = new_slave(unpacked)
+    t = 0.0
+    for h in [0.00015, 0.003, 0.01, 0.0001, 0.00731]:
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+    s.terminate()
+    s.freeInstance()
+
+
+def test_driven_cylinder_feels_ice(unpacked):
+    _, _, vrs = unpacked
+    s = new_slave(unpacked)
+    _, rows = drive(s, vrs, 0.0, 120)
+    fx = [r[0][0] for r in rows]
+    contacts = max(r[1][0] for r in rows)
+    peak = max(r[0][12] for r in rows)
+    mean_fx = sum(fx) / len(fx)
+    print(f"mean Fx {mean_fx:.3g} N, min {min(fx):.3g}, max {max(fx):.3g}, max contacts {contacts}, peak {peak:.3g}")
+    assert peak > 0.0
+    assert mean_fx < 0.0, "ice force opposes the motion (+x)"
+    assert all(math.isfinite(v) for r in rows for v in r[0])
+    s.terminate()
+    s.freeInstance()
+
+
+def test_state_get_set_and_serialize_reproduce_bits(unpacked):
+    _, _, vrs = unpacked
+    a = new_slave(unpacked, "a")
+    t, _ = drive(a, vrs, 0.0, 2)  # just before the first impact (step 3)
+    state = a.getFMUstate()
+    data = a.serializeFMUstate(state)
+    assert bytes(data[:8]) == b"DDEMFMU\0"
+    _, first = drive(a, vrs, t, 20)
+    a.setFMUstate(state)
+    _, again = drive(a, vrs, t, 20)
+    assert [bits(r[0]) for r in first] == [bits(r[0]) for r in again]
+    assert [r[1] for r in first] == [r[1] for r in again]
+    a.freeFMUstate(state)
+
+    b = new_slave(unpacked, "b", start=False)
+    state_b = b.deSerializeFMUstate(data)
+    b.setFMUstate(state_b)
+    b.freeFMUstate(state_b)
+    _, restored = drive(b, vrs, t, 20)
+    assert [bits(r[0]) for r in first] == [bits(r[0]) for r in restored]
+    assert [r[1] for r in first] == [r[1] for r in restored]
+    assert any(r[0][0] != 0.0 for r in first), "the compared stretch has ice loads"
+    for s in (a, b):
+        s.terminate()
+        s.freeInstance()
+
+
+def test_two_instances_independent(unpacked):
+    _, _, vrs = unpacked
+    a = new_slave(unpacked, "a")
+    b = new_slave(unpacked, "b")
+    ta, tb = 0.0, 0.0
+    ra, rb = [], []
+    for _ in range(120):  # interleaved: a drives into the ice, b stays still
+        set_inputs(a, vrs, x=1.5 + ta, vx=1.0)
+        a.doStep(currentCommunicationPoint=ta, communicationStepSize=H)
+        b.doStep(currentCommunicationPoint=tb, communicationStepSize=H)
+        ta += H
+        tb += H
+        ra.append(outputs(a, vrs))
+        rb.append(outputs(b, vrs))
+    assert all(v == 0.0 for r in rb for v in r[0])
+    solo = new_slave(unpacked, "solo")
+    _, rs = drive(solo, vrs, 0.0, 120)
+    assert [bits(r[0]) for r in ra] == [bits(r[0]) for r in rs]
+    for s in (a, b, solo):
+        s.terminate()
+        s.freeInstance()
+
+
+def test_misuse_returns_errors(unpacked):
+    md, d, vrs = unpacked
+    with pytest.raises(Exception):
+        new_slave(unpacked, "bad guid", guid="{00000000-0000-0000-0000-000000000000}")
+    s = new_slave(unpacked, "misuse")
+    with pytest.raises(Exception):
+        s.setReal([vrs["structure.vx"]], [float("nan")])
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=-0.01)
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=float("inf"))
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=5.0, communicationStepSize=0.01)  # wrong time
+    with pytest.raises(Exception):
+        s.setReal([vrs["ice.field.thickness"]], [1.0])  # parameter after initialization
+    with pytest.raises(Exception):
+        s.setReal([vrs["ice.Fx"]], [1.0])  # output
+    with pytest.raises(Exception):
+        s.exitInitializationMode()  # wrong state
+    # still alive and usable
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
+    s.terminate()
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=H, communicationStepSize=H)  # after terminate
+    s.freeInstance()
+
+
+def test_parameters_override_the_scenario(unpacked):
+    _, _, vrs = unpacked
+    s = new_slave(unpacked, "params", start=False)
+    s.setupExperiment(startTime=0.0)
+    s.setInteger([vrs["ice.field.floes"]], [12])
+    s.setReal([vrs["ice.field.thickness"]], [0.4])
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert s.getInteger([vrs["ice.floes"]]) == [12]
+    assert s.getString([vrs["scenario"]]) == [b"default.toml"]
+    s.terminate()
+    s.freeInstance()
+
+
+def test_bad_scenario_is_an_error(unpacked):
+    _, _, vrs = unpacked
+    s = new_slave(unpacked, "bad scenario", start=False)
+    s.setString([vrs["scenario"]], ["does-not-exist.toml"])
+    s.enterInitializationMode()
+    with pytest.raises(Exception):
+        s.exitInitializationMode()
+    s.freeInstance()
+
+
+def test_simulate_fmu_smoke(fmu_path):
+    from fmpy import simulate_fmu
+    result = simulate_fmu(fmu_path, stop_time=0.2, output_interval=0.01,
+                          output=["ice.Fx", "ice.floes"])
+    assert len(result) >= 20
+    assert all(result["ice.floes"] == 30)
+    assert all(result["ice.Fx"] == 0.0)
+
+
+def test_blow_up_is_a_discard_and_state_recovers(unpacked):
+    """A far too long solver step (0.02 s) blows up in contact: fmi2Discard, not a crash."""
+    _, _, vrs = unpacked
+    s = new_slave(unpacked, "blow-up", start=False)
+    s.setReal([vrs["simulation.time_step"]], [0.02])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    saved = s.getFMUstate()
+    t = 0.0
+    with pytest.raises(Exception, match="discard"):
+        for _ in range(300):
+            set_inputs(s, vrs, x=1.5 + 5.0 * t, vx=5.0)
+            s.doStep(currentCommunicationPoint=t, communicationStepSize=0.01)
+            t += 0.01
+    s.getReal([vrs["ice.Fx"]])  # readable in stepFailed
+    with pytest.raises(Exception):
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=0.01)  # not after a discard
+    s.setFMUstate(saved)  # back to the start: usable again
+    set_inputs(s, vrs, x=0.0, vx=0.0)
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    s.freeFMUstate(saved)
+    s.terminate()
+    s.freeInstance()
