@@ -49,6 +49,14 @@ pub enum StepError {
         /// First body found non-finite.
         body: usize,
     },
+    /// A step length that is not finite and positive was asked for.
+    #[error("invalid step length {step} s at t = {time} s")]
+    InvalidStep {
+        /// Time, s.
+        time: f64,
+        /// The step length asked for, s.
+        step: f64,
+    },
 }
 
 impl World {
@@ -59,10 +67,26 @@ impl World {
         if !self.scratch.derived_valid {
             self.refresh_derived();
         }
+        self.step_by(self.scratch.time_step)
+    }
+
+    /// Advances the world by one step of length `dt` (s) instead of the time step in use,
+    /// e.g. a shorter last step that lands exactly on a communication point. The settings are
+    /// not changed. `dt` must be finite and > 0; taking it above the critical step is the
+    /// caller's responsibility.
+    pub fn step_by(&mut self, dt: f64) -> Result<(), StepError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(StepError::InvalidStep {
+                time: self.state.time,
+                step: dt,
+            });
+        }
+        if !self.scratch.derived_valid {
+            self.refresh_derived();
+        }
         if !self.state.forces_current {
             self.update_forces(0.0, self.state.time);
         }
-        let dt = self.scratch.time_step;
         let start_time = self.state.time;
         let bodies = &mut self.state.bodies;
         for_each(&self.pool, bodies, |_, b| {

@@ -643,6 +643,9 @@ impl World {
         if self.state.settings.time_step > 0.0 {
             return self.state.settings.time_step;
         }
+        if self.scratch.derived_valid {
+            return self.scratch.time_step;
+        }
         let contact = self
             .min_mass_over_stiffness()
             .map_or(1e-3, |(m, k)| time_step::automatic_step(m, k));
@@ -876,6 +879,7 @@ impl World {
             }
         }
         self.scratch.element_structure = elements;
+        self.scratch.derived_valid = false;
         self.scratch.time_step = self.time_step();
         self.scratch.skin = self.skin();
         self.scratch.derived_valid = true;

@@ -664,8 +664,7 @@ impl Instance {
 }
 
 /// Steps `world` until its time reaches `end` (world time, s): whole steps, and a last one
-/// shortened to land on `end` (by switching the step length for that one step through the
-/// snapshot API).
+/// shortened to land on `end` ([`World::step_by`]).
 fn step_to(world: &mut World, end: f64) -> Result<(), dilateddem::StepError> {
     loop {
         let dt = world.time_step();
@@ -676,19 +675,7 @@ fn step_to(world: &mut World, end: f64) -> Result<(), dilateddem::StepError> {
         if remaining >= dt * (1.0 - 1e-9) {
             world.step()?;
         } else {
-            let mut state = world.snapshot();
-            let setting = state.settings.time_step;
-            state.settings.time_step = remaining;
-            world
-                .set_state(state)
-                .expect("same-version state is accepted");
-            let result = world.step();
-            let mut state = world.snapshot();
-            state.settings.time_step = setting;
-            world
-                .set_state(state)
-                .expect("same-version state is accepted");
-            return result;
+            return world.step_by(remaining);
         }
     }
 }
