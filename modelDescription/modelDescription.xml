@@ -136,7 +136,7 @@
       <String start="default.toml"/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="output.directory" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="results folder; empty = none (not written by this version)">
+    <ScalarVariable name="output.directory" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="results folder, as dilateddem run writes it; empty = none">
       <String start=""/>
     </ScalarVariable>
     <!-- index 31 -->

@@ -21,8 +21,7 @@ macro_rules! out {
 }
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use dilateddem::dynamics::BodyKind;
-use dilateddem::output::{legacy::import_legacy, ResultsWriter, RunInfo};
+use dilateddem::output::{legacy::import_legacy, OutputError, Recorder, RunInfo};
 use dilateddem::scenario::{Scenario, ShapeSpec, Simulation};
 
 /// Discrete element method on dilated polyhedra for sea-ice loads on offshore structures.
@@ -180,7 +179,7 @@ fn run(
             .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
         Path::new("results").join(stem)
     });
-    let mut writer = ResultsWriter::create(&out, &sim.structures).map_err(bad_input)?;
+    let mut recorder = Recorder::create(&out, &sim, Some(sim.duration)).map_err(bad_input)?;
 
     let interrupted = Arc::new(AtomicBool::new(false));
     {
@@ -190,12 +189,8 @@ fn run(
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
 
-    let outcome = simulate(sim, &mut writer, &interrupted, quiet);
-    let (info, error) = match outcome {
-        Ok(info) => (info, None),
-        Err((info, message)) => (info, Some(message)),
-    };
-    writer.write_summary(&info).map_err(run_failure)?;
+    let (info, error) = simulate(sim, &mut recorder, &interrupted, quiet);
+    let info = info.map_err(run_failure)?;
     match error {
         None if info.complete => {
             if !quiet {
@@ -224,54 +219,24 @@ fn run(
     }
 }
 
-/// Steps the simulation to its duration, writing samples, frames and periodic summaries.
-/// Returns the run's summary figures, with an error message when the run failed.
+/// Steps the simulation to its duration, recording it. Returns the final summary figures
+/// (or the error of writing them) and the message of a failure during the run.
 fn simulate(
     mut sim: Simulation,
-    writer: &mut ResultsWriter,
+    recorder: &mut Recorder,
     interrupted: &AtomicBool,
     quiet: bool,
-) -> Result<RunInfo, (RunInfo, String)> {
-    const SUMMARY_EVERY: u64 = 100;
+) -> (Result<RunInfo, OutputError>, Option<String>) {
     let dt = sim.world.time_step();
     let start_time = sim.world.time();
-    let start_steps = sim.world.steps();
     let total_steps = if sim.duration > 0.0 {
         (sim.duration / dt - 1e-9).ceil().max(0.0) as u64
     } else {
         0
     };
-    let fs = sim.sampling_frequency;
-    let total_samples = (sim.duration * fs + 1e-9).floor().max(0.0) as u64;
-    let frame_dt = sim.frame_interval;
     let floes = sim.floes.len();
     let structures = sim.structures.len() as u32;
     let started = Instant::now();
-
-    let info = |sim: &Simulation, wall: f64, complete: bool| RunInfo {
-        floes,
-        time_step: dt,
-        steps: sim.world.steps() - start_steps,
-        wall_seconds: wall,
-        simulated_time: sim.world.time() - start_time,
-        removed_floes: sim
-            .floes
-            .iter()
-            .filter(|&&b| {
-                sim.world
-                    .bodies()
-                    .get(b as usize)
-                    .is_some_and(|body| body.kind == BodyKind::Removed)
-            })
-            .count(),
-        broken_bonds: None,
-        complete,
-    };
-    let fail = |sim: &Simulation, writer: &ResultsWriter, message: String| {
-        let i = info(sim, started.elapsed().as_secs_f64(), false);
-        let _ = writer.write_floes(&sim.world, &sim.floes);
-        (i, message)
-    };
 
     let progress = if quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
@@ -286,75 +251,41 @@ fn simulate(
         bar
     };
 
-    // A summary from the start, so that the folder always has one.
-    writer
-        .write_summary(&info(&sim, 0.0, false))
-        .map_err(|e| fail(&sim, writer, e.to_string()))?;
-    let mut next_sample = 1u64;
-    let mut next_frame = 0u64;
-    if frame_dt > 0.0 {
-        writer
-            .write_frame(&sim.world, &sim.floes)
-            .map_err(|e| fail(&sim, writer, e.to_string()))?;
-        next_frame = 1;
-    }
     let mut last_update = Instant::now();
     let mut step = 0u64;
+    let mut failure = None;
     while step < total_steps {
         if interrupted.load(Ordering::SeqCst) {
             break;
         }
         if let Err(e) = sim.world.step() {
-            progress.abandon();
-            return Err(fail(&sim, writer, format!("the run failed: {e}")));
+            failure = Some(format!("the run failed: {e}"));
+            break;
         }
         step += 1;
-        let t = sim.world.time() - start_time;
-        // Samples due by the end of this step (several only when dt > 1/fs: then the later
-        // rows repeat this step's mean).
-        let mut taken: Option<Vec<_>> = None;
-        while next_sample <= total_samples && t >= next_sample as f64 / fs - 0.5 * dt {
-            let samples = taken.get_or_insert_with(|| {
-                (0..structures)
-                    .map(|i| sim.world.take_structure_load(i).unwrap_or_default())
-                    .collect()
-            });
-            writer
-                .write_sample(next_sample as f64 / fs, samples)
-                .map_err(|e| fail(&sim, writer, e.to_string()))?;
-            if writer.samples().is_multiple_of(SUMMARY_EVERY) {
-                let partial = info(&sim, started.elapsed().as_secs_f64(), false);
-                writer
-                    .write_summary(&partial)
-                    .map_err(|e| fail(&sim, writer, e.to_string()))?;
-            }
-            next_sample += 1;
-        }
-        if frame_dt > 0.0 && t >= next_frame as f64 * frame_dt - 0.5 * dt {
-            writer
-                .write_frame(&sim.world, &sim.floes)
-                .map_err(|e| fail(&sim, writer, e.to_string()))?;
-            while t >= next_frame as f64 * frame_dt - 0.5 * dt {
-                next_frame += 1;
-            }
+        let loads: Vec<_> = (0..structures)
+            .map(|i| sim.world.take_structure_load(i).unwrap_or_default())
+            .collect();
+        if let Err(e) = recorder.record_step(&sim.world, &loads) {
+            failure = Some(e.to_string());
+            break;
         }
         if last_update.elapsed() >= Duration::from_millis(200) {
             last_update = Instant::now();
             let wall = started.elapsed().as_secs_f64();
             let rate = floes as f64 * step as f64 / wall.max(1e-9);
+            let t = sim.world.time() - start_time;
             progress.set_position(step);
             progress.set_message(format!("t = {t:.2} s, {} floe-steps/s", human_rate(rate)));
         }
     }
-    progress.finish_and_clear();
-    let complete = step >= total_steps;
-    writer
-        .write_floes(&sim.world, &sim.floes)
-        .map_err(|e| fail(&sim, writer, e.to_string()))?;
-    writer
-        .flush()
-        .map_err(|e| fail(&sim, writer, e.to_string()))?;
-    Ok(info(&sim, started.elapsed().as_secs_f64(), complete))
+    if failure.is_some() {
+        progress.abandon();
+    } else {
+        progress.finish_and_clear();
+    }
+    let complete = failure.is_none() && step >= total_steps;
+    (recorder.finish(&sim.world, complete), failure)
 }
 
 fn human_rate(x: f64) -> String {

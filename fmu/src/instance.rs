@@ -5,6 +5,8 @@
 use std::ffi::{c_char, CStr, CString};
 use std::path::{Path, PathBuf};
 
+use dilateddem::dynamics::structure::LoadAccumulator;
+use dilateddem::output::Recorder;
 use dilateddem::scenario::Scenario;
 use dilateddem::{World, WorldState};
 use nalgebra::{Point3, UnitQuaternion, Vector3};
@@ -172,6 +174,8 @@ pub struct Instance {
     floes: i32,
     /// Keeps the strings returned by fmi2GetString alive until the next call.
     string_buffer: Vec<CString>,
+    /// The results folder of `output.directory` (None when empty).
+    recorder: Option<Recorder>,
 }
 
 /// Decodes a `file:` URI to a path (`file:///a%20b`, `file:/a`, `file://localhost/a`).
@@ -222,6 +226,7 @@ impl Instance {
             world: None,
             floes: 0,
             string_buffer: Vec::new(),
+            recorder: None,
         }
     }
 
@@ -494,11 +499,15 @@ impl Instance {
         } else {
             let _ = simulation.world.take_structure_load(0);
         }
-        if !self.values.strings[VR_OUTPUT_DIRECTORY].is_empty() {
-            self.log(
-                Fmi2Status::Warning,
-                "output.directory is accepted but not written by this version of the FMU",
-            );
+        let directory = &self.values.strings[VR_OUTPUT_DIRECTORY];
+        if !directory.is_empty() {
+            match Recorder::create(Path::new(directory), &simulation, None) {
+                Ok(r) => self.recorder = Some(r),
+                Err(e) => {
+                    self.state = ModelState::Error;
+                    return self.error(&format!("output.directory: {e}"));
+                }
+            }
         }
         self.floes = simulation.floes.len() as i32;
         self.values.integers[VR_FLOES] = self.floes;
@@ -555,17 +564,38 @@ impl Instance {
             }
         }
         let end = t + h - self.start_time;
-        let result = step_to(world, end);
+        let mut load = LoadAccumulator::default();
+        let mut contacts = 0;
+        let result = step_to(world, end, |world| {
+            let pieces: Vec<_> = (0..world.structures().len() as u32)
+                .map(|i| world.take_structure_load(i).unwrap_or_default())
+                .collect();
+            if let Some(first) = pieces.first() {
+                load.add(first);
+                contacts = first.contacts;
+            }
+            match self.recorder.as_mut() {
+                Some(r) => r.record_step(world, &pieces).map_err(|e| e.to_string()),
+                None => Ok(()),
+            }
+        });
         if let Err(e) = result {
-            self.state = ModelState::StepFailed;
-            self.log(Fmi2Status::Discard, &format!("fmi2DoStep: {e}"));
-            return Fmi2Status::Discard;
+            let (status, message) = match e {
+                StepFailure::Solver(e) => (Fmi2Status::Discard, format!("fmi2DoStep: {e}")),
+                StepFailure::Output(e) => (Fmi2Status::Error, format!("output.directory: {e}")),
+            };
+            self.state = match status {
+                Fmi2Status::Discard => ModelState::StepFailed,
+                _ => ModelState::Error,
+            };
+            if let (Some(r), Some(w)) = (self.recorder.as_mut(), self.world.as_ref()) {
+                let _ = r.finish(w, false);
+            }
+            self.log(status, &message);
+            return status;
         }
-        let sample = if driven {
-            world.take_structure_load(0)
-        } else {
-            None
-        };
+        let world = self.world.as_ref().expect("world built in step mode");
+        let sample = driven.then(|| load.sample(contacts));
         let removed = world.removals().len() as i32;
         let o = VR_OUTPUT_FIRST;
         if let Some(s) = sample {
@@ -600,11 +630,25 @@ impl Instance {
             return s;
         }
         self.state = Terminated;
-        Fmi2Status::Ok
+        self.finish_record(true)
+    }
+
+    /// Ends the results folder (if any): floes.csv, summary with `complete`.
+    fn finish_record(&mut self, complete: bool) -> Fmi2Status {
+        let (Some(r), Some(w)) = (self.recorder.as_mut(), self.world.as_ref()) else {
+            return Fmi2Status::Ok;
+        };
+        let result = r.finish(w, complete);
+        self.recorder = None;
+        match result {
+            Ok(_) => Fmi2Status::Ok,
+            Err(e) => self.error(&format!("output.directory: {e}")),
+        }
     }
 
     /// fmi2Reset.
     pub fn reset(&mut self) -> Fmi2Status {
+        let _ = self.finish_record(false);
         self.state = ModelState::Instantiated;
         self.time = 0.0;
         self.start_time = 0.0;
@@ -658,25 +702,58 @@ impl Instance {
         // Floes at the start = floes now + removals so far.
         if let Some(w) = &self.world {
             self.floes = self.values.integers[VR_FLOES] + w.removals().len() as i32;
+            if let Some(r) = self.recorder.as_mut() {
+                r.resynchronise(w);
+                self.log(
+                    Fmi2Status::Warning,
+                    &format!(
+                        "fmi2SetFMUstate: the results folder goes on from t = {} s; the rows \
+                         already written after that time stay in loads.csv",
+                        self.time
+                    ),
+                );
+            }
         }
         Fmi2Status::Ok
     }
 }
 
+/// Why a doStep stopped early.
+enum StepFailure {
+    /// The solver failed (a blow-up): fmi2Discard.
+    Solver(dilateddem::StepError),
+    /// The results folder could not be written: fmi2Error.
+    Output(String),
+}
+
 /// Steps `world` until its time reaches `end` (world time, s): whole steps, and a last one
-/// shortened to land on `end` ([`World::step_by`]).
-fn step_to(world: &mut World, end: f64) -> Result<(), dilateddem::StepError> {
+/// shortened to land on `end` ([`World::step_by`]); `after_step` runs after each step.
+fn step_to(
+    world: &mut World,
+    end: f64,
+    mut after_step: impl FnMut(&mut World) -> Result<(), String>,
+) -> Result<(), StepFailure> {
     loop {
         let dt = world.time_step();
         let remaining = end - world.time();
         if remaining <= 1e-6 * dt {
             return Ok(());
         }
-        if remaining >= dt * (1.0 - 1e-9) {
-            world.step()?;
+        let stepped = if remaining >= dt * (1.0 - 1e-9) {
+            world.step()
         } else {
-            return world.step_by(remaining);
-        }
+            world.step_by(remaining)
+        };
+        stepped.map_err(StepFailure::Solver)?;
+        after_step(world).map_err(StepFailure::Output)?;
+    }
+}
+
+impl Drop for Instance {
+    /// An instance freed without fmi2Terminate still leaves a readable results folder
+    /// (`complete = false`).
+    fn drop(&mut self) {
+        let _ = self.finish_record(false);
     }
 }
 

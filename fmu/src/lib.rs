@@ -12,7 +12,10 @@
 //! Every export checks its pointers, catches panics (→ `fmi2Error` and a log message) and
 //! checks the FMI state machine (a call in the wrong state → `fmi2Error` and a log message).
 //!
-//! Limits of this version: `output.directory` is accepted but nothing is written;
+//! `output.directory` (when set) makes the instance write the results folder of
+//! `dilateddem run` ([`dilateddem::output::Recorder`]) as it steps.
+//!
+//! Limits of this version:
 //! `ice.broken_bonds` is always 0; `fmi2DoStep` is synchronous (no `fmi2Pending`).
 
 #![allow(clippy::missing_safety_doc)]

@@ -328,7 +328,7 @@ pub const VARIABLES: &[Variable] = &[
         Parameter,
         0.0,
         "",
-        "results folder; empty = none (not written by this version)",
+        "results folder, as dilateddem run writes it; empty = none",
     ),
     v(
         "ice.field.thickness",

@@ -36,6 +36,41 @@ pub struct LoadAccumulator {
     pub peak_force: f64,
 }
 
+impl LoadAccumulator {
+    /// Adds a mean load over an interval (its impulse, its duration and its peak): consumers
+    /// that need longer intervals than the world's (a sampling interval, a communication
+    /// step) add up the pieces they take from [`Structure::take_sample`].
+    pub fn add(&mut self, piece: &LoadSample) {
+        self.force_impulse += piece.force * piece.duration;
+        self.moment_impulse += piece.moment * piece.duration;
+        self.body_force_impulse += piece.body_force * piece.duration;
+        self.body_moment_impulse += piece.body_moment * piece.duration;
+        self.duration += piece.duration;
+        self.peak_force = self.peak_force.max(piece.peak_force);
+    }
+
+    /// The mean load over the accumulated time (zero for no time), with `contacts` as the
+    /// contact count at the end.
+    pub fn sample(&self, contacts: u32) -> LoadSample {
+        let mean = |v: Vector3<f64>| {
+            if self.duration > 0.0 {
+                v / self.duration
+            } else {
+                Vector3::zeros()
+            }
+        };
+        LoadSample {
+            force: mean(self.force_impulse),
+            moment: mean(self.moment_impulse),
+            body_force: mean(self.body_force_impulse),
+            body_moment: mean(self.body_moment_impulse),
+            peak_force: self.peak_force,
+            contacts,
+            duration: self.duration,
+        }
+    }
+}
+
 /// The instantaneous load at the end of a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct InstantLoad {
@@ -157,22 +192,6 @@ impl Structure {
 
     /// The mean load since the last call, and a fresh accumulator.
     pub fn take_sample(&mut self) -> LoadSample {
-        let acc = std::mem::take(&mut self.accumulated);
-        let mean = |v: Vector3<f64>| {
-            if acc.duration > 0.0 {
-                v / acc.duration
-            } else {
-                Vector3::zeros()
-            }
-        };
-        LoadSample {
-            force: mean(acc.force_impulse),
-            moment: mean(acc.moment_impulse),
-            body_force: mean(acc.body_force_impulse),
-            body_moment: mean(acc.body_moment_impulse),
-            peak_force: acc.peak_force,
-            contacts: self.last.contacts,
-            duration: acc.duration,
-        }
+        std::mem::take(&mut self.accumulated).sample(self.last.contacts)
     }
 }

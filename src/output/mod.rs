@@ -8,6 +8,9 @@
 //! Load statistics are computed streaming (Welford), so no sample is kept in memory.
 
 pub mod legacy;
+pub mod recorder;
+
+pub use recorder::Recorder;
 
 use std::fmt;
 use std::fmt::Write as _;

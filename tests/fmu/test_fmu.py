@@ -1,17 +1,15 @@
-"""DilatedDEM.fmu checked with fmpy (pytest). Not wired into CI yet.
+"""DilatedDEM.fmu checked with fmpy (pytest); run by the README's test command.
 
-    python3 -m venv /tmp/fmuvenv && /tmp/fmuvenv/bin/pip install fmpy pytest
-    /tmp/fmuvenv/bin/python -m pytest tests/fmu -v
+    .venv/bin/python -m pytest tests/fmu/test_fmu.py -v
 
-Uses $DILATEDDEM_FMU if set, else builds the FMU with
-`cargo run --release -p dilateddem-fmu --bin package` into a temporary folder.
+The FMU comes from the `dem_fmu` fixture (conftest.py: $DILATEDDEM_FMU or a fresh build).
 """
 
 import math
-import os
 import shutil
 import struct
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -32,14 +30,8 @@ H = 0.01
 
 
 @pytest.fixture(scope="session")
-def fmu_path():
-    given = os.environ.get("DILATEDDEM_FMU")
-    if given:
-        return given
-    out = Path(tempfile.mkdtemp(prefix="dilateddem fmu ")) / "DilatedDEM.fmu"  # a space on purpose
-    subprocess.run(["cargo", "run", "--release", "-q", "-p", "dilateddem-fmu", "--bin", "package",
-                    "--", "--out", str(out)], cwd=ROOT, check=True)
-    return str(out)
+def fmu_path(dem_fmu):
+    return dem_fmu
 
 
 @pytest.fixture(scope="session")
@@ -268,3 +260,115 @@ def test_blow_up_is_a_discard_and_state_recovers(unpacked):
     s.freeFMUstate(saved)
     s.terminate()
     s.freeInstance()
+
+
+def driven_scenario(tmp_path):
+    """The bundled default scenario with the pile given the motion the FMU tests drive:
+    x = 1.5 m + 1 m/s · t, so that `dilateddem run` prescribes what the inputs say."""
+    text = (ROOT / "modelDescription" / "resources" / "default.toml").read_text()
+    for old, new in [("\nposition = [0.0, 0.0, 0.0]", "\nposition = [1.5, 0.0, 0.0]"),
+                     ("\nvelocity = [0.0, 0.0, 0.0]", "\nvelocity = [1.0, 0.0, 0.0]")]:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    path = tmp_path / "driven pile.toml"
+    path.write_text(text)
+    return path
+
+
+def read_loads(path):
+    import csv
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[float(v) for v in r] for r in rows[1:]]
+
+
+def test_fmu_equals_standalone_run_and_writes_the_same_results_folder(unpacked, tmp_path):
+    """Same scenario, the pile at 1 m/s through the floes for 1.2 s: the FMU's mean surge load
+    (mean of its step means, h = 0.01 s = the scenario's sampling interval) equals the
+    stand-alone run's mean Fx within 1 % (the issue's criterion), and `output.directory`
+    writes the results folder of `dilateddem run` (same files, header and rows)."""
+    import json
+    _, _, vrs = unpacked
+    scenario = driven_scenario(tmp_path)
+    duration = 1.2
+    cli_out = tmp_path / "cli"
+    subprocess.run(["cargo", "run", "--release", "-q", "--bin", "dilateddem", "--", "run",
+                    str(scenario), "--out", str(cli_out), "--duration", str(duration),
+                    "--quiet"], cwd=ROOT, check=True)
+    cli_summary = json.loads((cli_out / "summary.json").read_text())
+    cli_mean = cli_summary["structures"]["pile"]["mean"]["Fx"]
+
+    fmu_out = tmp_path / "fmu results"
+    s = new_slave(unpacked, "vs cli", start=False)
+    s.setString([vrs["scenario"]], [str(scenario)])
+    s.setString([vrs["output.directory"]], [str(fmu_out)])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    n = round(duration / H)
+    _, rows = drive(s, vrs, 0.0, n)
+    s.terminate()
+    s.freeInstance()
+    fmu_mean = sum(r[0][0] for r in rows) / n
+    print(f"mean Fx: FMU {fmu_mean:.6g} N, dilateddem run {cli_mean:.6g} N")
+    assert cli_mean < 0.0 and fmu_mean < 0.0, "the load opposes the motion"
+    assert abs(fmu_mean - cli_mean) <= 0.01 * abs(cli_mean)
+
+    for name in ["loads.csv", "summary.json", "floes.csv"]:
+        assert (fmu_out / name).is_file(), name
+    header_cli, loads_cli = read_loads(cli_out / "loads.csv")
+    header_fmu, loads_fmu = read_loads(fmu_out / "loads.csv")
+    assert header_fmu == header_cli
+    assert len(loads_fmu) == len(loads_cli) == n
+    for a, b in zip(loads_fmu, loads_cli):
+        assert a[0] == pytest.approx(b[0], abs=1e-9)
+    fmu_summary = json.loads((fmu_out / "summary.json").read_text())
+    assert fmu_summary["complete"] is True
+    assert fmu_summary["floes"] == cli_summary["floes"] == 30
+    assert fmu_summary["structures"]["pile"]["mean"]["Fx"] == pytest.approx(cli_mean, rel=0.01)
+    # The folder's rows are the FMU's own step means (the same pieces added up).
+    assert [r[1] for r in loads_fmu] == pytest.approx([r[0][0] for r in rows], rel=1e-9, abs=1e-6)
+
+
+def test_reset_starts_over(unpacked):
+    """After fmi2Reset and a new initialization, an instance gives what a fresh one gives."""
+    _, _, vrs = unpacked
+    fresh = new_slave(unpacked, "fresh")
+    _, expected = drive(fresh, vrs, 0.0, 30)
+    s = new_slave(unpacked, "reset")
+    drive(s, vrs, 0.0, 45)
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    assert s.getReal([vrs["ice.Fx"]]) == [0.0]
+    _, again = drive(s, vrs, 0.0, 30)
+    assert [bits(r[0]) for r in again] == [bits(r[0]) for r in expected]
+    assert any(r[0][0] != 0.0 for r in expected)
+    for x in (fresh, s):
+        x.terminate()
+        x.freeInstance()
+
+
+def test_fmpy_simulate_with_an_input_csv(fmu_path, tmp_path):
+    """The `fmpy simulate` command with an input CSV that drives the pile at 1 m/s from
+    x = 1.5 m into the floes for 1 s: it runs, and the ice pushes back (mean Fx < 0)."""
+    import csv
+    inputs = tmp_path / "input.csv"
+    with open(inputs, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time", "structure.x", "structure.vx"])
+        w.writerow([0.0, 1.5, 1.0])
+        w.writerow([1.0, 2.5, 1.0])
+    result = tmp_path / "result.csv"
+    fmpy = Path(sys.executable).with_name("fmpy")
+    subprocess.run([str(fmpy), "simulate", fmu_path, "--input-file", str(inputs),
+                    "--stop-time", "1.0", "--output-interval", "0.01", "--output-variables",
+                    "ice.Fx", "ice.contacts", "--output-file", str(result)], check=True)
+    with open(result) as f:
+        data = list(csv.DictReader(f))
+    assert len(data) >= 100
+    fx = [float(r["ice.Fx"]) for r in data]
+    assert all(math.isfinite(v) for v in fx)
+    assert sum(fx) / len(fx) < 0.0, "the ice pushes back on the pile moving +x"
+    assert max(int(r["ice.contacts"]) for r in data) > 0

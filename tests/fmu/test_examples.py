@@ -1,0 +1,67 @@
+"""The coupled examples (examples/coupled/) run end to end, shortened, and say what they
+should: files and plots written, the pile pushed back by the ice, the ship slowed by it,
+libcosim and the fmpy master equal to the bit. Needs fmpy, matplotlib and libcosimpy."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples" / "coupled"
+
+
+def run_example(script, out, *args):
+    done = subprocess.run([sys.executable, str(EXAMPLES / script), "--out", str(out), *args],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return json.loads((out / "summary.json").read_text())
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_ice_induced_vibration(tmp_path):
+    """5 s: the ice edge is 0.5 m ahead of the pile, reached after 2.5 s at 0.2 m/s."""
+    out = tmp_path / "iiv"
+    summary = run_example("ice_induced_vibration.py", out, "--duration", "5")
+    for name in ["coupled.csv", "time_histories.png", "displacement_spectrum.png",
+                 "dem/loads.csv", "dem/summary.json", "dem/floes.csv"]:
+        assert (out / name).is_file(), name
+    data = rows(out / "coupled.csv")
+    assert len(data) == 500
+    before = [r for r in data if float(r["time"]) < 2.0]
+    assert all(float(r["ice.Fx"]) == 0.0 and float(r["pile.x"]) == 0.0 for r in before)
+    # With no load the pile rides the carriage: position = 0.2 m/s * t.
+    assert all(abs(float(r["pile.position"]) - 0.2 * float(r["time"])) < 1e-12 for r in before)
+    assert summary["mean_Fx"] < 0.0, "the ice pushes the pile back (-x)"
+    assert min(float(r["pile.x"]) for r in data) < 0.0
+    dem = json.loads((out / "dem" / "summary.json").read_text())
+    assert dem["complete"] is True and dem["floes"] == summary["floes"] == 40
+    assert len(rows(out / "dem" / "loads.csv")) == 250  # 50 Hz sampling of the scenario
+
+
+def test_ship_in_pack_ice(tmp_path):
+    """3 s: the bow reaches the ice after about 1 s at the 3 m/s open-water speed."""
+    out = tmp_path / "ship"
+    summary = run_example("ship_manoeuvring_in_pack_ice.py", out, "--duration", "3")
+    for name in ["coupled.csv", "speed.png", "track.png", "ice_load.png"]:
+        assert (out / name).is_file(), name
+    data = rows(out / "coupled.csv")
+    open_water = [r for r in data if float(r["time"]) < 0.5]
+    assert all(abs(float(r["u"]) - 3.0) < 1e-9 for r in open_water), \
+        "thrust balances the resistance curve at 3 m/s"
+    assert summary["final_speed"] < 2.9, "the ice slows the ship"
+    assert summary["mean_ice_resistance_in_ice"] > 0.0
+
+
+def test_libcosim_matches_fmpy(tmp_path):
+    out = tmp_path / "libcosim"
+    summary = run_example("ice_induced_vibration_libcosim.py", out, "--duration", "3.5")
+    assert summary["bit_identical"] is True, summary["max_abs_difference"]
+    assert (out / "comparison.png").is_file()
+    data = rows(out / "libcosim.csv")
+    assert len(data) == 350 and any(float(r["ice.Fx"]) != 0.0 for r in data)
