@@ -7,6 +7,7 @@ communication point each slave gets the outputs of the others from the end of th
 step, then all slaves step from t to t + h.
 """
 
+import argparse
 import os
 import subprocess
 import tempfile
@@ -126,3 +127,20 @@ def welch_psd(x, fs, segment_seconds):
 def default_out(name):
     """results/<name> below the repository (the examples' default output folder)."""
     return Path(os.environ.get("DILATEDDEM_RESULTS", ROOT / "results")) / name
+
+
+def parse_arguments(doc, name, duration, step, argv=None):
+    """The examples' command line: --duration (s), --step (communication step, s),
+    --threads, --out (default results/<name>), --fmu-dir, --no-plots. The output folder is
+    created."""
+    p = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    p.add_argument("--duration", type=float, default=duration, help="simulated time, s")
+    p.add_argument("--step", type=float, default=step, help="communication step h, s")
+    p.add_argument("--threads", type=int, default=0, help="solver threads (0 = all cores)")
+    p.add_argument("--out", type=Path, default=default_out(name), help="output folder")
+    p.add_argument("--fmu-dir", type=Path, default=None,
+                   help="where to build the FMUs (default <repo>/target/fmu)")
+    p.add_argument("--no-plots", action="store_true", help="write the CSV and summary only")
+    args = p.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    return args

@@ -21,7 +21,6 @@ model's own results folder (loads.csv, summary.json, floes.csv) via `output.dire
     .venv/bin/python examples/coupled/ice_induced_vibration.py [--duration 60] [--out DIR]
 """
 
-import argparse
 import csv
 import json
 import math
@@ -32,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cosim import Slave, build_fmu, communication_points, default_out, welch_psd  # noqa: E402
+from cosim import (Slave, build_fmu, communication_points, parse_arguments,  # noqa: E402
+                   welch_psd)
 
 SCENARIO = Path(__file__).resolve().parent / "pile_ice_induced_vibration.toml"
 PILE = {  # OpenFAST IceFloe monopile case (first mode), ice drift speed as carriage speed
@@ -44,18 +44,6 @@ PILE = {  # OpenFAST IceFloe monopile case (first mode), ice drift speed as carr
 }
 COLUMNS = ["time", "pile.x", "pile.v", "pile.position", "pile.velocity", "ice.Fx", "ice.Fy",
            "ice.Mz", "ice.peak_force", "ice.contacts"]
-
-
-def parse_args(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--duration", type=float, default=60.0, help="simulated time, s")
-    p.add_argument("--step", type=float, default=0.01, help="communication step h, s")
-    p.add_argument("--threads", type=int, default=0, help="solver threads (0 = all cores)")
-    p.add_argument("--out", type=Path, default=default_out("ice_induced_vibration"))
-    p.add_argument("--fmu-dir", type=Path, default=None,
-                   help="where to build the FMUs (default <repo>/target/fmu)")
-    p.add_argument("--no-plots", action="store_true", help="write the CSV and summary only")
-    return p.parse_args(argv)
 
 
 def run(duration, h, threads, out, fmu_dir=None, dem_results=True):
@@ -156,7 +144,7 @@ def plot(out, data, f, psd, peak):
 
 
 def main(argv=None):
-    args = parse_args(argv)
+    args = parse_arguments(__doc__, "ice_induced_vibration", 60.0, 0.01, argv)
     out = args.out
     data, timing = run(args.duration, args.step, args.threads, out, args.fmu_dir)
     write_csv(out / "coupled.csv", data)

@@ -14,7 +14,6 @@ Writes into --out (default results/ice_induced_vibration_libcosim): `libcosim.cs
     .venv/bin/python examples/coupled/ice_induced_vibration_libcosim.py [--duration 20]
 """
 
-import argparse
 import csv
 import json
 import sys
@@ -29,7 +28,7 @@ from libcosimpy.CosimSlave import CosimLocalSlave
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import ice_induced_vibration as example1  # noqa: E402
-from cosim import build_fmu, communication_points, default_out  # noqa: E402
+from cosim import build_fmu, communication_points, parse_arguments  # noqa: E402
 
 # (source slave, output) -> (target slave, input): the same exchange as example 1.
 CONNECTIONS = [
@@ -80,16 +79,8 @@ def run_libcosim(duration, h, threads, fmu_dir=None):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time, s")
-    p.add_argument("--step", type=float, default=0.01, help="communication step h, s")
-    p.add_argument("--threads", type=int, default=0, help="solver threads (0 = all cores)")
-    p.add_argument("--out", type=Path, default=default_out("ice_induced_vibration_libcosim"))
-    p.add_argument("--fmu-dir", type=Path, default=None)
-    p.add_argument("--no-plots", action="store_true")
-    args = p.parse_args(argv)
+    args = parse_arguments(__doc__, "ice_induced_vibration_libcosim", 20.0, 0.01, argv)
     out = args.out
-    out.mkdir(parents=True, exist_ok=True)
 
     cosim, cosim_wall = run_libcosim(args.duration, args.step, args.threads, args.fmu_dir)
     fmpy_data, timing = example1.run(args.duration, args.step, args.threads, out / "fmpy",

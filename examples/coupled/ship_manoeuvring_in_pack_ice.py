@@ -25,7 +25,6 @@ Writes into --out (default results/ship_in_pack_ice): `coupled.csv`, `speed.png`
     .venv/bin/python examples/coupled/ship_manoeuvring_in_pack_ice.py [--duration 15]
 """
 
-import argparse
 import csv
 import json
 import math
@@ -36,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cosim import Slave, build_fmu, default_out  # noqa: E402
+from cosim import Slave, build_fmu, parse_arguments  # noqa: E402
 
 SCENARIO = Path(__file__).resolve().parent / "ship_pack_ice.toml"
 
@@ -182,15 +181,7 @@ def plot(out, data):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--duration", type=float, default=15.0, help="simulated time, s")
-    p.add_argument("--step", type=float, default=0.02, help="communication step h, s")
-    p.add_argument("--threads", type=int, default=0, help="solver threads (0 = all cores)")
-    p.add_argument("--out", type=Path, default=default_out("ship_in_pack_ice"))
-    p.add_argument("--fmu-dir", type=Path, default=None)
-    p.add_argument("--no-plots", action="store_true")
-    args = p.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
+    args = parse_arguments(__doc__, "ship_in_pack_ice", 15.0, 0.02, argv)
     data, timing = run(args.duration, args.step, args.threads, args.fmu_dir)
     with open(args.out / "coupled.csv", "w", newline="") as f:
         w = csv.writer(f)

@@ -6,11 +6,14 @@ temporary folder whose name has a space, on purpose (resource URIs must be perce
 """
 
 import os
+import shutil
 import subprocess
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from fmpy import extract, read_model_description
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -35,3 +38,15 @@ def dem_fmu():
 def osc_fmu():
     """Path of SdofOscillator.fmu (the partner FMU of the coupled examples)."""
     return build_fmu("SDOF_OSCILLATOR_FMU", "sdof-oscillator", "SdofOscillator.fmu")
+
+
+@contextmanager
+def unpacked_fmu(path, prefix):
+    """(model description, unzip folder, value references by name) of the FMU at `path`,
+    unzipped into a fresh folder named with `prefix` that is removed afterwards."""
+    md = read_model_description(path)
+    d = extract(path, unzipdir=tempfile.mkdtemp(prefix=prefix))
+    try:
+        yield md, d, {v.name: v.valueReference for v in md.modelVariables}
+    finally:
+        shutil.rmtree(d, ignore_errors=True)

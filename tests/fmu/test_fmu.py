@@ -6,15 +6,13 @@ The FMU comes from the `dem_fmu` fixture (conftest.py: $DILATEDDEM_FMU or a fres
 """
 
 import math
-import shutil
 import struct
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import pytest
-from fmpy import extract, read_model_description
+from conftest import unpacked_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
@@ -36,11 +34,8 @@ def fmu_path(dem_fmu):
 
 @pytest.fixture(scope="session")
 def unpacked(fmu_path):
-    md = read_model_description(fmu_path)
-    d = extract(fmu_path, unzipdir=tempfile.mkdtemp(prefix="dilateddem unzip "))
-    vrs = {v.name: v.valueReference for v in md.modelVariables}
-    yield md, d, vrs
-    shutil.rmtree(d, ignore_errors=True)
+    with unpacked_fmu(fmu_path, "dilateddem unzip ") as u:
+        yield u
 
 
 def new_slave(unpacked, name="fmu", guid=None, start=True):

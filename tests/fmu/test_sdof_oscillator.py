@@ -4,13 +4,11 @@ The FMU comes from the `osc_fmu` fixture (conftest.py: $SDOF_OSCILLATOR_FMU or a
 """
 
 import math
-import shutil
 import struct
-import tempfile
 from pathlib import Path
 
 import pytest
-from fmpy import extract, read_model_description
+from conftest import unpacked_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
@@ -28,11 +26,8 @@ def fmu_path(osc_fmu):
 
 @pytest.fixture(scope="session")
 def unpacked(fmu_path):
-    md = read_model_description(fmu_path)
-    d = extract(fmu_path, unzipdir=tempfile.mkdtemp(prefix="sdof unzip "))
-    vrs = {v.name: v.valueReference for v in md.modelVariables}
-    yield md, d, vrs
-    shutil.rmtree(d, ignore_errors=True)
+    with unpacked_fmu(fmu_path, "sdof unzip ") as u:
+        yield u
 
 
 def new_slave(unpacked, name="sdof", start_time=0.0, init=True, **params):
