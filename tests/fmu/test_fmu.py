@@ -171,10 +171,23 @@ def test_two_instances_independent(unpacked):
         s.freeInstance()
 
 
-def test_misuse_returns_errors(unpacked):
+def test_misuse_returns_errors(unpacked, capsys):
+    """Each misuse returns an error status and says why through the logger (fmpy's default
+    logger prints the messages); the process and the instance live on."""
     md, d, vrs = unpacked
     with pytest.raises(Exception):
         new_slave(unpacked, "bad guid", guid="{00000000-0000-0000-0000-000000000000}")
+    early = new_slave(unpacked, "early", start=False)
+    with pytest.raises(Exception):
+        early.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)  # before init
+    early.setupExperiment(startTime=0.0)
+    early.enterInitializationMode()
+    with pytest.raises(Exception):
+        early.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)  # in init mode
+    early.exitInitializationMode()
+    early.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)  # fine now
+    early.terminate()
+    early.freeInstance()
     s = new_slave(unpacked, "misuse")
     with pytest.raises(Exception):
         s.setReal([vrs["structure.vx"]], [float("nan")])
@@ -196,6 +209,12 @@ def test_misuse_returns_errors(unpacked):
     with pytest.raises(Exception):
         s.doStep(currentCommunicationPoint=H, communicationStepSize=H)  # after terminate
     s.freeInstance()
+    log = capsys.readouterr().out
+    for message in ["does not match the FMU's", "fmi2DoStep is not allowed in state Instantiated",
+                    "is not finite", "communicationStepSize must be positive and finite",
+                    "is not the FMU's time", "cannot be set in state",
+                    "fmi2DoStep is not allowed in state Terminated"]:
+        assert message in log, (message, log)
 
 
 def test_parameters_override_the_scenario(unpacked):
@@ -212,7 +231,7 @@ def test_parameters_override_the_scenario(unpacked):
     s.freeInstance()
 
 
-def test_bad_scenario_is_an_error(unpacked):
+def test_bad_scenario_is_an_error(unpacked, capsys):
     _, _, vrs = unpacked
     s = new_slave(unpacked, "bad scenario", start=False)
     s.setString([vrs["scenario"]], ["does-not-exist.toml"])
@@ -220,6 +239,8 @@ def test_bad_scenario_is_an_error(unpacked):
     with pytest.raises(Exception):
         s.exitInitializationMode()
     s.freeInstance()
+    log = capsys.readouterr().out
+    assert "cannot build the scenario" in log and "does-not-exist.toml" in log, log
 
 
 def test_simulate_fmu_smoke(fmu_path):
