@@ -74,6 +74,12 @@ impl World {
     /// e.g. a shorter last step that lands exactly on a communication point. The settings are
     /// not changed. `dt` must be finite and > 0; taking it above the critical step is the
     /// caller's responsibility.
+    ///
+    /// With several threads and at least [`MIN_PARALLEL_FLOES`] dynamic bodies the whole step
+    /// runs inside the world's pool: its serial stages then run on a pool thread while the
+    /// caller's thread sleeps, instead of competing for the cores with pool threads that are
+    /// still spinning after a parallel stage. Smaller worlds step in the caller's thread.
+    /// Either way the result is the same to the bit.
     pub fn step_by(&mut self, dt: f64) -> Result<(), StepError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(StepError::InvalidStep {
@@ -81,6 +87,23 @@ impl World {
                 step: dt,
             });
         }
+        let floes = self
+            .state
+            .bodies
+            .iter()
+            .filter(|b| b.kind == BodyKind::Dynamic)
+            .count();
+        self.scratch.parallel = self.pool.current_num_threads() > 1 && floes >= MIN_PARALLEL_FLOES;
+        if self.scratch.parallel {
+            let pool = std::sync::Arc::clone(&self.pool);
+            pool.install(|| self.advance(dt))
+        } else {
+            self.advance(dt)
+        }
+    }
+
+    /// One step of length `dt` (see [`World::step_by`]): the step pipeline, in order.
+    fn advance(&mut self, dt: f64) -> Result<(), StepError> {
         if !self.scratch.derived_valid {
             self.refresh_derived();
         }
@@ -89,10 +112,16 @@ impl World {
         }
         let start_time = self.state.time;
         let bodies = &mut self.state.bodies;
-        for_each(&self.pool, bodies, |_, b| {
-            kick(b, 0.5 * dt);
-            drift(b, dt);
-        });
+        for_each(
+            &self.pool,
+            self.scratch.parallel,
+            bodies,
+            LIGHT_WORK,
+            |_, b| {
+                kick(b, 0.5 * dt);
+                drift(b, dt);
+            },
+        );
         for structure in &mut self.state.structures {
             structure.advance(dt);
             place_elements(structure, &mut self.state.bodies);
@@ -100,7 +129,13 @@ impl World {
         self.apply_boundary(start_time + dt);
         self.update_forces(dt, start_time + dt);
         let bodies = &mut self.state.bodies;
-        for_each(&self.pool, bodies, |_, b| kick(b, 0.5 * dt));
+        for_each(
+            &self.pool,
+            self.scratch.parallel,
+            bodies,
+            LIGHT_WORK,
+            |_, b| kick(b, 0.5 * dt),
+        );
         self.record_structure_loads(dt);
         self.state.steps += 1;
         self.state.time = start_time + dt;
@@ -190,17 +225,23 @@ impl World {
         let bodies = &self.state.bodies;
         let out = &mut self.scratch.world_vertices;
         out.resize_with(bodies.len(), Vec::new);
-        for_each(&self.pool, out, |i, vertices| {
-            let body = &bodies[i];
-            let core = &shapes[body.shape as usize].core;
-            let rotation = body.orientation.to_rotation_matrix();
-            vertices.clear();
-            vertices.extend(
-                core.vertices
-                    .iter()
-                    .map(|v| body.position + rotation * v.coords),
-            );
-        });
+        for_each(
+            &self.pool,
+            self.scratch.parallel,
+            out,
+            LIGHT_WORK,
+            |i, vertices| {
+                let body = &bodies[i];
+                let core = &shapes[body.shape as usize].core;
+                let rotation = body.orientation.to_rotation_matrix();
+                vertices.clear();
+                vertices.extend(
+                    core.vertices
+                        .iter()
+                        .map(|v| body.position + rotation * v.coords),
+                );
+            },
+        );
     }
 
     fn search_due(&mut self) -> bool {
@@ -371,75 +412,81 @@ impl World {
         let boundary = s.settings.boundary;
         let elements = &self.scratch.element_structure;
         let contacts = &mut s.contacts;
-        for_each(&self.pool, contacts, |_, c| {
-            let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
-            let (sa, sb) = (&shapes[ba.shape as usize], &shapes[bb.shape as usize]);
-            // B as A meets it: its periodic image, if any.
-            let shift = match boundary {
-                Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
-                _ => Vector3::zeros(),
-            };
-            let b_centre = bb.position + shift;
-            // Only a contact across a periodic seam needs B's vertices moved (rare: a small
-            // allocation there keeps the common path free of any copy).
-            let shifted: Vec<Point3<f64>>;
-            let b_vertices: &[Point3<f64>] = if c.image == [0, 0] {
-                &vertices[c.b as usize]
-            } else {
-                shifted = vertices[c.b as usize].iter().map(|v| v + shift).collect();
-                &shifted
-            };
-            let apart = (b_centre - ba.position).norm_squared()
-                >= (sa.bounding_radius + sb.bounding_radius).powi(2);
-            let geometry = if apart {
-                None
-            } else {
-                let view_a = BodyView {
-                    core: &sa.core,
-                    vertices: &vertices[c.a as usize],
-                    radius: sa.dilation_radius,
-                    centre: ba.position,
+        for_each(
+            &self.pool,
+            self.scratch.parallel,
+            contacts,
+            HEAVY_WORK,
+            |_, c| {
+                let (ba, bb) = (&bodies[c.a as usize], &bodies[c.b as usize]);
+                let (sa, sb) = (&shapes[ba.shape as usize], &shapes[bb.shape as usize]);
+                // B as A meets it: its periodic image, if any.
+                let shift = match boundary {
+                    Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
+                    _ => Vector3::zeros(),
                 };
-                let view_b = BodyView {
-                    core: &sb.core,
-                    vertices: b_vertices,
-                    radius: sb.dilation_radius,
-                    centre: b_centre,
+                let b_centre = bb.position + shift;
+                // Only a contact across a periodic seam needs B's vertices moved (rare: a small
+                // allocation there keeps the common path free of any copy).
+                let shifted: Vec<Point3<f64>>;
+                let b_vertices: &[Point3<f64>] = if c.image == [0, 0] {
+                    &vertices[c.b as usize]
+                } else {
+                    shifted = vertices[c.b as usize].iter().map(|v| v + shift).collect();
+                    &shifted
                 };
-                // Exact early-out: still separated along last step's axis.
-                if c.separating_axis != Vector3::zeros()
-                    && separated_along(&view_a, &view_b, &c.separating_axis)
-                {
+                let apart = (b_centre - ba.position).norm_squared()
+                    >= (sa.bounding_radius + sb.bounding_radius).powi(2);
+                let geometry = if apart {
                     None
                 } else {
-                    match contact_or_separation(&view_a, &view_b) {
-                        Ok(g) => {
-                            c.separating_axis = Vector3::zeros();
-                            Some(g)
-                        }
-                        Err(axis) => {
-                            c.separating_axis = axis;
-                            None
+                    let view_a = BodyView {
+                        core: &sa.core,
+                        vertices: &vertices[c.a as usize],
+                        radius: sa.dilation_radius,
+                        centre: ba.position,
+                    };
+                    let view_b = BodyView {
+                        core: &sb.core,
+                        vertices: b_vertices,
+                        radius: sb.dilation_radius,
+                        centre: b_centre,
+                    };
+                    // Exact early-out: still separated along last step's axis.
+                    if c.separating_axis != Vector3::zeros()
+                        && separated_along(&view_a, &view_b, &c.separating_axis)
+                    {
+                        None
+                    } else {
+                        match contact_or_separation(&view_a, &view_b) {
+                            Ok(g) => {
+                                c.separating_axis = Vector3::zeros();
+                                Some(g)
+                            }
+                            Err(axis) => {
+                                c.separating_axis = axis;
+                                None
+                            }
                         }
                     }
+                };
+                c.element_geometry = None;
+                let Some(g) = geometry else {
+                    c.spring = Vector3::zeros();
+                    c.mode = None;
+                    c.overlap = 0.0;
+                    c.force = Vector3::zeros();
+                    return;
+                };
+                if elements[c.a as usize].is_some() || elements[c.b as usize].is_some() {
+                    // Against a structure element: merged by plane in the next stage.
+                    c.element_geometry = Some(g);
+                    return;
                 }
-            };
-            c.element_geometry = None;
-            let Some(g) = geometry else {
-                c.spring = Vector3::zeros();
-                c.mode = None;
-                c.overlap = 0.0;
-                c.force = Vector3::zeros();
-                return;
-            };
-            if elements[c.a as usize].is_some() || elements[c.b as usize].is_some() {
-                // Against a structure element: merged by plane in the next stage.
-                c.element_geometry = Some(g);
-                return;
-            }
-            let p = pair_lookup(table, materials, ba, bb);
-            apply_contact_law(c, &g, ba, bb, &shift, p, dt);
-        });
+                let p = pair_lookup(table, materials, ba, bb);
+                apply_contact_law(c, &g, ba, bb, &shift, p, dt);
+            },
+        );
     }
 
     /// Contacts of a body with the elements of a structure, merged by plane
@@ -679,66 +726,88 @@ impl World {
         let (submerged_geometry, effective_radius) =
             (&self.scratch.submerged, &self.scratch.effective_radius);
         let bodies = &mut s.bodies;
-        for_each(&self.pool, bodies, |i, body| {
-            let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
-            if body.kind == BodyKind::Dynamic {
-                force += gravity * body.mass;
-                if let Some(water) = water {
-                    let sub = submerged(
-                        &submerged_geometry[body.shape as usize],
-                        &body.position,
-                        &body.orientation,
-                    );
-                    let load = hydro_load(
-                        water,
-                        &gravity,
-                        time,
-                        &body.position,
-                        &body.velocity,
-                        &body.angular_velocity,
-                        &sub,
-                        effective_radius[body.shape as usize],
-                    );
-                    force += load.force;
-                    torque += load.torque;
-                    body.added_mass = load.added_mass;
-                }
-            }
-            if body.kind != BodyKind::Removed {
-                for &(index, is_b) in &list[offsets[i]..offsets[i + 1]] {
-                    let c = &contacts[index as usize];
-                    if c.mode.is_none() {
-                        continue;
+        for_each(
+            &self.pool,
+            self.scratch.parallel,
+            bodies,
+            HEAVY_WORK,
+            |i, body| {
+                let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+                if body.kind == BodyKind::Dynamic {
+                    force += gravity * body.mass;
+                    if let Some(water) = water {
+                        let sub = submerged(
+                            &submerged_geometry[body.shape as usize],
+                            &body.position,
+                            &body.orientation,
+                        );
+                        let load = hydro_load(
+                            water,
+                            &gravity,
+                            time,
+                            &body.position,
+                            &body.velocity,
+                            &body.angular_velocity,
+                            &sub,
+                            effective_radius[body.shape as usize],
+                        );
+                        force += load.force;
+                        torque += load.torque;
+                        body.added_mass = load.added_mass;
                     }
-                    // The contact point lies in A's image; B's own copy is shifted back.
-                    let (f, point) = if is_b {
-                        let shift = match boundary {
-                            Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
-                            _ => Vector3::zeros(),
-                        };
-                        (c.force, c.point - shift)
-                    } else {
-                        (-c.force, c.point)
-                    };
-                    force += f;
-                    torque += (point - body.position).cross(&f);
                 }
-            }
-            body.force = force;
-            body.torque = torque;
-        });
+                if body.kind != BodyKind::Removed {
+                    for &(index, is_b) in &list[offsets[i]..offsets[i + 1]] {
+                        let c = &contacts[index as usize];
+                        if c.mode.is_none() {
+                            continue;
+                        }
+                        // The contact point lies in A's image; B's own copy is shifted back.
+                        let (f, point) = if is_b {
+                            let shift = match boundary {
+                                Some(bd) if c.image != [0, 0] => bd.image_offset(c.image),
+                                _ => Vector3::zeros(),
+                            };
+                            (c.force, c.point - shift)
+                        } else {
+                            (-c.force, c.point)
+                        };
+                        force += f;
+                        torque += (point - body.position).cross(&f);
+                    }
+                }
+                body.force = force;
+                body.torque = torque;
+            },
+        );
     }
 }
 
-/// Runs `f(index, item)` on every item: on the world's pool when it has several threads and
-/// there is enough work, otherwise in this thread (a pool of one thread would only add a
-/// hand-over per call). Items are independent, so the result is the same either way.
+/// Dynamic bodies below which a step runs in the calling thread whatever the thread count:
+/// a step of a few dozen floes is a few hundred µs of work, and every hand-over to the pool
+/// costs tens of µs. On the 40-floe monopile example (`examples/coupled/`, 2 cores) two
+/// threads were 1.7 times slower than one before this limit.
+pub const MIN_PARALLEL_FLOES: usize = 128;
+
+/// Items below which a stage runs in the calling thread, by the work per item. Handing a
+/// stage to the pool and joining it costs some 10–50 µs (wake-ups included), so a stage only
+/// goes parallel when its work is well above that: kick and drift and world vertices
+/// (~0.1–0.5 µs a body) from 512 bodies, contact laws and body loads with hydrodynamics
+/// (µs each) from 64 items.
+const LIGHT_WORK: usize = 512;
+const HEAVY_WORK: usize = 64;
+
+/// Runs `f(index, item)` on every item: on the world's pool when the step is `parallel` and
+/// there are at least `min_items` items (see [`HEAVY_WORK`]), otherwise in this thread.
+/// Items are independent, so the result is the same either way.
 fn for_each<T: Send>(
     pool: &rayon::ThreadPool,
+    parallel: bool,
     items: &mut [T],
+    min_items: usize,
     f: impl Fn(usize, &mut T) + Sync + Send,
 ) {
-    if pool.current_num_threads() <= 1 || items.len() < 64 {
+    if !parallel || items.len() < min_items {
         items.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
     } else {
         pool.install(|| {

@@ -194,13 +194,16 @@ pub(crate) struct Scratch {
     pub(crate) skin: f64,
     pub(crate) index_valid: bool,
     pub(crate) derived_valid: bool,
+    /// Whether the step being taken hands its stages to the pool (see `World::step_by`).
+    pub(crate) parallel: bool,
 }
 
 /// A simulation world.
 pub struct World {
     pub(crate) state: WorldState,
     pub(crate) scratch: Scratch,
-    pub(crate) pool: rayon::ThreadPool,
+    /// The world's own pool (shared so that a step can run inside it, see `World::step_by`).
+    pub(crate) pool: std::sync::Arc<rayon::ThreadPool>,
 }
 
 impl World {
@@ -258,6 +261,7 @@ impl World {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
+            .map(std::sync::Arc::new)
             .map_err(|e| WorldError::ThreadPool(e.to_string()))?;
         let scratch = Scratch {
             world_vertices: Vec::new(),
@@ -275,6 +279,7 @@ impl World {
             skin: 0.0,
             index_valid: false,
             derived_valid: false,
+            parallel: false,
         };
         let mut world = Self {
             state,
