@@ -254,6 +254,7 @@ fn simulate(
     let mut last_update = Instant::now();
     let mut step = 0u64;
     let mut failure = None;
+    let mut loads = Vec::with_capacity(structures as usize);
     while step < total_steps {
         if interrupted.load(Ordering::SeqCst) {
             break;
@@ -263,9 +264,8 @@ fn simulate(
             break;
         }
         step += 1;
-        let loads: Vec<_> = (0..structures)
-            .map(|i| sim.world.take_structure_load(i).unwrap_or_default())
-            .collect();
+        loads.clear();
+        loads.extend((0..structures).map(|i| sim.world.take_structure_load(i).unwrap_or_default()));
         if let Err(e) = recorder.record_step(&sim.world, &loads) {
             failure = Some(e.to_string());
             break;

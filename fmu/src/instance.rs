@@ -5,7 +5,7 @@
 use std::ffi::{c_char, CStr, CString};
 use std::path::{Path, PathBuf};
 
-use dilateddem::dynamics::structure::LoadAccumulator;
+use dilateddem::dynamics::structure::{LoadAccumulator, LoadSample};
 use dilateddem::output::Recorder;
 use dilateddem::scenario::Scenario;
 use dilateddem::{World, WorldState};
@@ -176,6 +176,8 @@ pub struct Instance {
     string_buffer: Vec<CString>,
     /// The results folder of `output.directory` (None when empty).
     recorder: Option<Recorder>,
+    /// The last solver step's load of each structure (kept to reuse its allocation).
+    pieces: Vec<LoadSample>,
 }
 
 /// Decodes a `file:` URI to a path (`file:///a%20b`, `file:/a`, `file://localhost/a`).
@@ -227,6 +229,7 @@ impl Instance {
             floes: 0,
             string_buffer: Vec::new(),
             recorder: None,
+            pieces: Vec::new(),
         }
     }
 
@@ -566,16 +569,19 @@ impl Instance {
         let end = t + h - self.start_time;
         let mut load = LoadAccumulator::default();
         let mut contacts = 0;
+        let pieces = &mut self.pieces;
         let result = step_to(world, end, |world| {
-            let pieces: Vec<_> = (0..world.structures().len() as u32)
-                .map(|i| world.take_structure_load(i).unwrap_or_default())
-                .collect();
+            pieces.clear();
+            pieces.extend(
+                (0..world.structures().len() as u32)
+                    .map(|i| world.take_structure_load(i).unwrap_or_default()),
+            );
             if let Some(first) = pieces.first() {
                 load.add(first);
                 contacts = first.contacts;
             }
             match self.recorder.as_mut() {
-                Some(r) => r.record_step(world, &pieces).map_err(|e| e.to_string()),
+                Some(r) => r.record_step(world, pieces).map_err(|e| e.to_string()),
                 None => Ok(()),
             }
         });
