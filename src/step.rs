@@ -33,6 +33,7 @@ use crate::dynamics::integrate::{drift, kick};
 use crate::dynamics::structure::InstantLoad;
 use crate::dynamics::Body;
 use crate::dynamics::{BodyKind, BoundaryKind};
+use crate::geometry::DilatedShape;
 use crate::hydro::hydro_load;
 use crate::hydro::submerged::submerged;
 use crate::world::{pair_lookup, place_elements, Contact, World};
@@ -244,12 +245,34 @@ impl World {
         );
     }
 
+    /// Whether the candidate pairs must be rebuilt: when asked for, every `search_interval`
+    /// steps, when a body's centre moved more than half the skin since the last search, and
+    /// when a point of a kinematic body moved more than that: its centre's displacement plus
+    /// its turn (angle × bounding radius), since the pair filter of kinematic bodies uses
+    /// their oriented extent (see `search_neighbours`).
     fn search_due(&mut self) -> bool {
         let s = &self.state;
-        if s.search_needed || s.search_positions.len() != s.bodies.len() {
+        if s.search_needed
+            || s.search_positions.len() != s.bodies.len()
+            || s.search_orientations.len() != s.bodies.len()
+        {
             return true;
         }
         if s.steps - s.last_search_step >= u64::from(s.settings.search_interval.max(1)) {
+            return true;
+        }
+        let half_skin = 0.5 * self.scratch.skin;
+        // A kinematic body that has not turned is covered by the centre test below.
+        let turned_too_far = s.bodies.iter().enumerate().any(|(i, b)| {
+            b.kind == BodyKind::Kinematic && b.orientation != s.search_orientations[i] && {
+                let moved = (b.position - s.search_positions[i]).norm();
+                let turn = b.orientation.angle_to(&s.search_orientations[i]);
+                let reach = s.shapes[b.shape as usize].bounding_radius;
+                let within = moved + turn * reach <= half_skin; // false for NaN: rebuild
+                !within
+            }
+        });
+        if turned_too_far {
             return true;
         }
         let centres = &mut self.scratch.centres;
@@ -319,16 +342,34 @@ impl World {
                 images[(k - n) as usize]
             }
         };
-        let bodies = &s.bodies;
+        let (bodies, shapes, skin) = (&s.bodies, &s.shapes, self.scratch.skin);
         let skip = |i: u32, j: u32| {
             let ((bi, oi), (bj, oj)) = (real(i), real(j));
             let (ki, kj) = (bodies[bi as usize].kind, bodies[bj as usize].kind);
-            bi == bj
+            let trivially = bi == bj
                 || (i >= n && j >= n)
                 || (oi != [0, 0] && oj != [0, 0])
                 || ki == BodyKind::Removed
                 || kj == BodyKind::Removed
-                || (ki == BodyKind::Kinematic && kj == BodyKind::Kinematic)
+                || (ki == BodyKind::Kinematic && kj == BodyKind::Kinematic);
+            trivially
+                || match (ki, kj) {
+                    (BodyKind::Kinematic, _) => beyond_box(
+                        &bodies[bi as usize],
+                        shapes,
+                        &centres[j as usize],
+                        radii[j as usize],
+                        skin,
+                    ),
+                    (_, BodyKind::Kinematic) => beyond_box(
+                        &bodies[bj as usize],
+                        shapes,
+                        &centres[i as usize],
+                        radii[i as usize],
+                        skin,
+                    ),
+                    _ => false,
+                }
         };
         self.scratch.broad_phase.find_pairs(
             &centres,
@@ -372,6 +413,9 @@ impl World {
         s.contacts = merged;
         centres.truncate(n as usize);
         s.search_positions = centres;
+        s.search_orientations.clear();
+        s.search_orientations
+            .extend(s.bodies.iter().map(|b| b.orientation));
         s.last_search_step = s.steps;
         s.searches += 1;
         s.search_needed = false;
@@ -781,6 +825,39 @@ impl World {
             },
         );
     }
+}
+
+/// Whether the sphere (`centre`, `radius`) enlarged by `skin` stays clear of the axis-aligned
+/// box of the kinematic body `body` (its core's vertices, enlarged by its dilation radius).
+/// A finer test than the bounding spheres for the pairs of a floe with a structure element
+/// or a wall: a pile's facet is a long thin triangle whose bounding sphere reaches far from
+/// it (on the 40-floe monopile example three quarters of all candidate pairs were such pairs
+/// without a chance of contact). Safe between searches because `search_due` also rebuilds
+/// when a kinematic body's points may have moved more than half the skin.
+fn beyond_box(
+    body: &Body,
+    shapes: &[DilatedShape],
+    centre: &Point3<f64>,
+    radius: f64,
+    skin: f64,
+) -> bool {
+    let shape = &shapes[body.shape as usize];
+    let rotation = body.orientation.to_rotation_matrix();
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for v in &shape.core.vertices {
+        let w = body.position.coords + rotation * v.coords;
+        lo = lo.inf(&w);
+        hi = hi.sup(&w);
+    }
+    let r = shape.dilation_radius;
+    let gap = (lo - Vector3::repeat(r) - centre.coords)
+        .sup(&(centre.coords - hi - Vector3::repeat(r)))
+        .sup(&Vector3::zeros());
+    let reach = radius + skin;
+    gap.norm_squared() >= reach * reach // false for NaN: the pair is kept
 }
 
 /// Dynamic bodies below which a step runs in the calling thread whatever the thread count:

@@ -122,6 +122,10 @@ pub struct WorldState {
     pub contacts: Vec<Contact>,
     /// Body centres at the last neighbour search, m.
     pub search_positions: Vec<Point3<f64>>,
+    /// Body orientations at the last neighbour search (the pair filter of kinematic bodies
+    /// depends on them; see `World::search_due`).
+    #[serde(default)]
+    pub search_orientations: Vec<UnitQuaternion<f64>>,
     /// Simulated time, s.
     pub time: f64,
     /// Steps taken.
@@ -217,6 +221,7 @@ impl World {
             bodies: Vec::new(),
             contacts: Vec::new(),
             search_positions: Vec::new(),
+            search_orientations: Vec::new(),
             time: 0.0,
             steps: 0,
             last_search_step: 0,
