@@ -11,20 +11,9 @@ use std::time::Instant;
 use dilateddem::collision::broad_phase::{skin_exceeded, BroadPhase};
 use nalgebra::Point3;
 
-/// xorshift64*.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 fn layer(n: usize, structure: bool) -> (Vec<Point3<f64>>, Vec<f64>) {
     let mut rng = Rng(0x1234_5678_9ABC_DEF1);

@@ -20,20 +20,9 @@ use dilateddem::geometry::{floe_prism_core, DilatedShape};
 use dilateddem::hydro::submerged::{submerged, SubmergedGeometry};
 use nalgebra::{Point3, UnitQuaternion};
 
-/// xorshift64*.
-struct Rng(u64);
-
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+#[path = "common/rng.rs"]
+mod rng;
+use rng::Rng;
 
 type Pose = (Point3<f64>, UnitQuaternion<f64>);
 

@@ -22,16 +22,7 @@ fn bounded_world(kind: BoundaryKind) -> (World, u32) {
         }),
         ..WorldSettings::default()
     };
-    let mut w = World::new(settings).unwrap();
-    let m = w
-        .add_material(Material {
-            youngs_modulus: 1.0e9,
-            poisson_ratio: 0.3,
-            friction: 0.3,
-            restitution: 0.5,
-        })
-        .unwrap();
-    (w, m)
+    world_from(settings, 0.5, 0.3)
 }
 
 #[test]

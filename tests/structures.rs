@@ -44,15 +44,7 @@ fn world_with_wall(n: usize, gravity: f64, wall_material: Material) -> (World, u
         threads: 1,
         ..WorldSettings::default()
     };
-    let mut w = World::new(settings).unwrap();
-    let ice = w
-        .add_material(Material {
-            youngs_modulus: 1.0e9,
-            poisson_ratio: 0.3,
-            friction: 0.1,
-            restitution: 0.5,
-        })
-        .unwrap();
+    let (mut w, ice) = world_from(settings, 0.5, 0.1);
     let steel = w.add_material(wall_material).unwrap();
     let s = w
         .add_structure(

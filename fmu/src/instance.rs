@@ -307,32 +307,44 @@ impl Instance {
         )
     }
 
-    /// fmi2GetReal.
-    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
-        if let Err(s) = self.readable("fmi2GetReal") {
+    /// The variable `vr` of type `ty`, if `function` may set it now.
+    fn writable(&self, function: &str, vr: u32, ty: VarType) -> Result<usize, Fmi2Status> {
+        let i = self.lookup(function, vr, ty)?;
+        self.settable(function, i)?;
+        Ok(i)
+    }
+
+    /// fmi2GetReal / fmi2GetInteger: `out[k]` = the value of `vrs[k]` in `column`.
+    fn read<T: Copy>(
+        &self,
+        function: &str,
+        ty: VarType,
+        vrs: &[u32],
+        out: &mut [T],
+        column: fn(&Values) -> &[T],
+    ) -> Fmi2Status {
+        if let Err(s) = self.readable(function) {
             return s;
         }
-        for (k, &vr) in vrs.iter().enumerate() {
-            match self.lookup("fmi2GetReal", vr, VarType::Real) {
-                Ok(i) => out[k] = self.values.reals[i],
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            match self.lookup(function, vr, ty) {
+                Ok(i) => *o = column(&self.values)[i],
                 Err(s) => return s,
             }
         }
         Fmi2Status::Ok
     }
 
+    /// fmi2GetReal.
+    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
+        self.read("fmi2GetReal", VarType::Real, vrs, out, |v| &v.reals)
+    }
+
     /// fmi2GetInteger.
     pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Fmi2Status {
-        if let Err(s) = self.readable("fmi2GetInteger") {
-            return s;
-        }
-        for (k, &vr) in vrs.iter().enumerate() {
-            match self.lookup("fmi2GetInteger", vr, VarType::Integer) {
-                Ok(i) => out[k] = self.values.integers[i],
-                Err(s) => return s,
-            }
-        }
-        Fmi2Status::Ok
+        self.read("fmi2GetInteger", VarType::Integer, vrs, out, |v| {
+            &v.integers
+        })
     }
 
     /// fmi2GetString: pointers valid until the next fmi2GetString on this instance.
@@ -359,13 +371,10 @@ impl Instance {
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Fmi2Status {
         for (&vr, &x) in vrs.iter().zip(values) {
-            let i = match self.lookup("fmi2SetReal", vr, VarType::Real) {
+            let i = match self.writable("fmi2SetReal", vr, VarType::Real) {
                 Ok(i) => i,
                 Err(s) => return s,
             };
-            if let Err(s) = self.settable("fmi2SetReal", i) {
-                return s;
-            }
             if !x.is_finite() {
                 return self.error(&format!(
                     "fmi2SetReal: `{}` = {x} is not finite",
@@ -381,13 +390,10 @@ impl Instance {
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Fmi2Status {
         for (&vr, &x) in vrs.iter().zip(values) {
-            let i = match self.lookup("fmi2SetInteger", vr, VarType::Integer) {
+            let i = match self.writable("fmi2SetInteger", vr, VarType::Integer) {
                 Ok(i) => i,
                 Err(s) => return s,
             };
-            if let Err(s) = self.settable("fmi2SetInteger", i) {
-                return s;
-            }
             self.values.integers[i] = x;
             self.values.set[i] = true;
         }
@@ -397,13 +403,10 @@ impl Instance {
     /// fmi2SetString (null pointers are an error).
     pub fn set_string(&mut self, vrs: &[u32], values: &[*const c_char]) -> Fmi2Status {
         for (&vr, &p) in vrs.iter().zip(values) {
-            let i = match self.lookup("fmi2SetString", vr, VarType::String) {
+            let i = match self.writable("fmi2SetString", vr, VarType::String) {
                 Ok(i) => i,
                 Err(s) => return s,
             };
-            if let Err(s) = self.settable("fmi2SetString", i) {
-                return s;
-            }
             if p.is_null() {
                 return self.error(&format!(
                     "fmi2SetString: null string for `{}`",

@@ -461,83 +461,99 @@ pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     })
 }
 
+/// The fmi2Get*Status pattern: `*value = answer(instance)` when `kind` is the one status
+/// kind this getter `provides`, fmi2Discard for the others (the standard's answer for a
+/// status that is not provided); a null `value` is an error.
+unsafe fn status_query<T>(
+    c: Fmi2Component,
+    function: &str,
+    kind: Fmi2StatusKind,
+    value: *mut T,
+    provides: Option<Fmi2StatusKind>,
+    answer: impl FnOnce(&Instance) -> T,
+) -> Fmi2Status {
+    with_instance(c, function, |i| {
+        if value.is_null() {
+            return i.error(&format!("{function}: null argument"));
+        }
+        if provides == Some(kind) {
+            *value = answer(i);
+            Fmi2Status::Ok
+        } else {
+            Fmi2Status::Discard
+        }
+    })
+}
+
+/// fmi2DoStepStatus: fmi2OK (doStep is synchronous, so there is never a pending step).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    with_instance(c, "fmi2GetStatus", |i| {
-        if value.is_null() {
-            return i.error("fmi2GetStatus: null argument");
-        }
-        if kind == FMI2_DO_STEP_STATUS {
-            *value = Fmi2Status::Ok;
-            Fmi2Status::Ok
-        } else {
-            Fmi2Status::Discard
-        }
-    })
+    status_query(
+        c,
+        "fmi2GetStatus",
+        kind,
+        value,
+        Some(FMI2_DO_STEP_STATUS),
+        |_| Fmi2Status::Ok,
+    )
 }
 
+/// fmi2LastSuccessfulTime: the last communication point reached.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Real,
 ) -> Fmi2Status {
-    with_instance(c, "fmi2GetRealStatus", |i| {
-        if value.is_null() {
-            return i.error("fmi2GetRealStatus: null argument");
-        }
-        if kind == FMI2_LAST_SUCCESSFUL_TIME {
-            *value = i.time();
-            Fmi2Status::Ok
-        } else {
-            Fmi2Status::Discard
-        }
-    })
+    status_query(
+        c,
+        "fmi2GetRealStatus",
+        kind,
+        value,
+        Some(FMI2_LAST_SUCCESSFUL_TIME),
+        Instance::time,
+    )
 }
 
+/// No integer status is provided.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    _value: *mut Fmi2Integer,
+    kind: Fmi2StatusKind,
+    value: *mut Fmi2Integer,
 ) -> Fmi2Status {
-    with_instance(c, "fmi2GetIntegerStatus", |_| Fmi2Status::Discard)
+    status_query(c, "fmi2GetIntegerStatus", kind, value, None, |_| 0)
 }
 
+/// fmi2Terminated: false (the FMU never asks to end the simulation).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    with_instance(c, "fmi2GetBooleanStatus", |i| {
-        if value.is_null() {
-            return i.error("fmi2GetBooleanStatus: null argument");
-        }
-        if kind == FMI2_TERMINATED {
-            *value = FMI2_FALSE;
-            Fmi2Status::Ok
-        } else {
-            Fmi2Status::Discard
-        }
-    })
+    status_query(
+        c,
+        "fmi2GetBooleanStatus",
+        kind,
+        value,
+        Some(FMI2_TERMINATED),
+        |_| FMI2_FALSE,
+    )
 }
 
+/// No string status is provided (fmi2PendingStatus needs an asynchronous doStep).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    with_instance(c, "fmi2GetStringStatus", |i| {
-        if value.is_null() {
-            return i.error("fmi2GetStringStatus: null argument");
-        }
-        let _ = (kind, FMI2_PENDING_STATUS);
-        Fmi2Status::Discard
+    status_query(c, "fmi2GetStringStatus", kind, value, None, |_| {
+        std::ptr::null()
     })
 }

@@ -29,6 +29,12 @@ pub fn world_with_threads(
         threads,
         ..WorldSettings::default()
     };
+    world_from(settings, restitution, friction)
+}
+
+/// A world with `settings` and one ice material (E = 1 GPa, ν = 0.3) of the given
+/// restitution and friction, returned with the world.
+pub fn world_from(settings: WorldSettings, restitution: f64, friction: f64) -> (World, u32) {
     let mut w = World::new(settings).unwrap();
     let m = w
         .add_material(Material {
